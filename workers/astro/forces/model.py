@@ -1,0 +1,134 @@
+"""The force model: which terms act, with their data, as one compiled right-hand side.
+
+Each physical term lives in its own module with its own kernel and tests (``harmonics``,
+``third_body``, ``srp``, ``albedo``); this module only adds up the terms a scenario switches on.
+Positions are Moon-centred ICRF (km); gravity is evaluated in MOON_PA by the DE440 rotation
+interpolated from the ephemeris table, then rotated back.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from workers.astro.constants import GM_EARTH_DE440_KM3_S2, GM_SUN_DE440_KM3_S2
+from workers.astro.ephemeris import EphemerisTable, hermite_eval
+from workers.astro.forces.albedo import albedo_kernel
+from workers.astro.forces.harmonics import (
+    HarmonicsModel,
+    harmonics_batch_kernel,
+    harmonics_kernel,
+)
+from workers.astro.forces.srp import srp_kernel
+from workers.astro.forces.third_body import third_body_kernel
+from workers.astro.frames import pa_matrix_kernel
+from workers.astro.gravity_field import load_field
+
+__all__ = ["ForceModel", "SpacecraftSurface", "accelerations_km_s2", "compile_force_model"]
+
+THIRD_BODIES = ("earth", "sun")
+_BATCH_MIN = 4  # below this many satellites the scalar harmonics kernel is faster
+
+
+@dataclass(frozen=True)
+class SpacecraftSurface:
+    """Cannonball spacecraft: reflectivity coefficient Cr, area (m²), mass (kg)."""
+
+    cr: float = 1.3
+    area_m2: float = 2.0
+    mass_kg: float = 200.0
+
+    @property
+    def cr_area_over_mass_m2_kg(self) -> float:
+        return self.cr * self.area_m2 / self.mass_kg
+
+
+@dataclass(frozen=True)
+class ForceModel:
+    """Which terms act. Degree 0 is a point-mass Moon."""
+
+    gravity_field: str = "GRGM1200A"
+    degree: int = 100
+    order: int = 100
+    third_bodies: tuple[str, ...] = THIRD_BODIES
+    srp: bool = True
+    albedo: bool = False
+    spacecraft: SpacecraftSurface = field(default_factory=SpacecraftSurface)
+
+    def __post_init__(self) -> None:
+        unknown = set(self.third_bodies) - set(THIRD_BODIES)
+        if unknown:
+            raise ValueError(f"unknown third bodies {sorted(unknown)}; known: {THIRD_BODIES}")
+        if not 0 <= self.order <= self.degree:
+            raise ValueError(f"order must be within [0, degree={self.degree}], got {self.order}")
+        surface = self.spacecraft
+        if not (surface.cr >= 0 and surface.area_m2 >= 0 and surface.mass_kg > 0):
+            raise ValueError("spacecraft cr and area_m2 must be ≥ 0 and mass_kg > 0")
+
+
+def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
+    """The plain-array tuple the compiled kernels take (see ``_accelerations``)."""
+    harm = HarmonicsModel.from_field(load_field(model.gravity_field, model.degree, model.order))
+    flags = np.array([int("earth" in model.third_bodies), int("sun" in model.third_bodies),
+                      int(model.srp), int(model.albedo)], dtype=np.int64)
+    return (harm.gm_km3_s2, harm.ref_radius_km, harm.degree, harm.c_nm, harm.s_nm, harm.rec,
+            harm.acc, table.t0_tdb_s, table.step_s, table.earth, table.sun, table.pa_angles,
+            flags, model.spacecraft.cr_area_over_mass_m2_kg)
+
+
+@njit(cache=True, nogil=True)
+def accelerations_kernel(t: float, r: np.ndarray, alive: np.ndarray, fm: tuple,
+                         out: np.ndarray) -> None:
+    """Total acceleration (km/s², MOON_ICRF) at TDB ``t`` for (n, 3) positions ``r``."""
+    (gm, ref_r, degree, c_nm, s_nm, rec, acc, t0, step, earth_tab, sun_tab, ang_tab,
+     flags, cram) = fm
+    r_earth = np.empty(3)
+    r_sun = np.empty(3)
+    ang = np.empty(3)
+    hermite_eval(t0, step, earth_tab, t, r_earth)
+    hermite_eval(t0, step, sun_tab, t, r_sun)
+    hermite_eval(t0, step, ang_tab, t, ang)
+    m = np.empty((3, 3))
+    pa_matrix_kernel(ang[0], ang[1], ang[2], m)
+    n = r.shape[0]
+    r_pa = np.empty((n, 3))
+    a_pa = np.empty((n, 3))
+    for k in range(n):
+        for i in range(3):
+            r_pa[k, i] = m[i, 0] * r[k, 0] + m[i, 1] * r[k, 1] + m[i, 2] * r[k, 2]
+    if n >= _BATCH_MIN:
+        harmonics_batch_kernel(r_pa, gm, ref_r, degree, c_nm, s_nm, rec, acc, a_pa)
+    else:
+        size = degree + 3
+        v = np.empty((size, size))
+        w = np.empty((size, size))
+        for k in range(n):
+            harmonics_kernel(r_pa[k], gm, ref_r, degree, c_nm, s_nm, rec, acc, v, w, a_pa[k])
+    for k in range(n):
+        if not alive[k]:
+            out[k, 0] = 0.0
+            out[k, 1] = 0.0
+            out[k, 2] = 0.0
+            continue
+        for i in range(3):
+            out[k, i] = m[0, i] * a_pa[k, 0] + m[1, i] * a_pa[k, 1] + m[2, i] * a_pa[k, 2]
+        rk = r[k]
+        ok = out[k]
+        if flags[0]:
+            third_body_kernel(rk, r_earth, GM_EARTH_DE440_KM3_S2, ok)
+        if flags[1]:
+            third_body_kernel(rk, r_sun, GM_SUN_DE440_KM3_S2, ok)
+        if flags[2]:
+            srp_kernel(rk, r_sun, r_earth, cram, ok)
+        if flags[3]:
+            albedo_kernel(rk, r_sun, cram, ok)
+
+
+def accelerations_km_s2(t_tdb_s: float, r_icrf_km: np.ndarray, compiled: tuple) -> np.ndarray:
+    """Total acceleration (km/s², MOON_ICRF) of (n, 3) positions at one instant."""
+    r = np.ascontiguousarray(np.atleast_2d(r_icrf_km), dtype=np.float64)
+    out = np.empty_like(r)
+    accelerations_kernel(float(t_tdb_s), r, np.ones(r.shape[0], dtype=np.bool_), compiled, out)
+    return out

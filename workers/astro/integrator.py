@@ -1,0 +1,175 @@
+"""Fixed-step Adams–Bashforth–Moulton PECE integrator, compiled whole with numba.
+
+For r̈ = a(t, r) written as the first-order system (ṙ = v, v̇ = a), each step is
+
+    predict   y* = yₙ + h Σⱼ₌₀..ₖ₋₁ βᴬᴮⱼ fₙ₋ⱼ               (Adams–Bashforth, k points)
+    evaluate  f* = f(tₙ₊₁, y*)
+    correct   yₙ₊₁ = yₙ + h (βᴬᴹ₀ f* + Σⱼ₌₁..ₖ₋₁ βᴬᴹⱼ fₙ₊₁₋ⱼ)  (Adams–Moulton, k points)
+    evaluate  fₙ₊₁ = f(tₙ₊₁, yₙ₊₁)
+
+(Hairer, Nørsett & Wanner, *Solving ODEs I*, §III.1), two force evaluations a step against
+8–13 for Runge–Kutta. The coefficients βⱼ = ∫ ℓⱼ(s) ds of the Lagrange basis on the nodes are
+exact rationals (``adams_coefficients``). The first k − 1 steps are started with classical RK4
+on ``startup_substeps`` sub-steps per step. The step divides the output step, so samples fall
+on steps and no interpolation is needed. PEC mode (no second evaluation) halves the cost; its
+accuracy is measured in ``benchmarks/propagation.py`` and the tests. A satellite whose radius falls below the impact
+radius is frozen at that step and reported as impacted; the others go on.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+from numba import njit
+
+from workers.astro.forces.model import accelerations_kernel
+
+__all__ = ["adams_coefficients", "integrate_chunk", "start_history"]
+
+
+def _poly_integral_0_1(nodes: list[int], j: int) -> Fraction:
+    """∫₀¹ ℓⱼ(s) ds for the Lagrange basis polynomial ℓⱼ on integer ``nodes``."""
+    coeffs = [Fraction(1)]  # polynomial in s, lowest power first
+    denom = Fraction(1)
+    for i, node in enumerate(nodes):
+        if i == j:
+            continue
+        coeffs = [Fraction(0)] + coeffs  # multiply by s
+        for p in range(len(coeffs) - 1):
+            coeffs[p] -= node * coeffs[p + 1]
+        denom *= nodes[j] - node
+    return sum(c / (p + 1) for p, c in enumerate(coeffs)) / denom
+
+
+def adams_coefficients(k: int) -> tuple[np.ndarray, np.ndarray]:
+    """(βᴬᴮ, βᴬᴹ) for k points: AB nodes s = 0, −1, …, −(k−1); AM nodes s = 1, 0, …, −(k−2)."""
+    ab_nodes = [-j for j in range(k)]
+    am_nodes = [1 - j for j in range(k)]
+    ab = np.array([float(_poly_integral_0_1(ab_nodes, j)) for j in range(k)])
+    am = np.array([float(_poly_integral_0_1(am_nodes, j)) for j in range(k)])
+    return ab, am
+
+
+@njit(cache=True, nogil=True)
+def _rk4_step(t: float, h: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray,
+              fm: tuple) -> None:
+    n = r.shape[0]
+    a1 = np.empty((n, 3))
+    a2 = np.empty((n, 3))
+    a3 = np.empty((n, 3))
+    a4 = np.empty((n, 3))
+    accelerations_kernel(t, r, alive, fm, a1)
+    r2 = r + 0.5 * h * v
+    v2 = v + 0.5 * h * a1
+    accelerations_kernel(t + 0.5 * h, r2, alive, fm, a2)
+    r3 = r + 0.5 * h * v2
+    v3 = v + 0.5 * h * a2
+    accelerations_kernel(t + 0.5 * h, r3, alive, fm, a3)
+    r4 = r + h * v3
+    v4 = v + h * a3
+    accelerations_kernel(t + h, r4, alive, fm, a4)
+    for k in range(n):
+        if not alive[k]:
+            continue
+        for i in range(3):
+            r[k, i] += h / 6.0 * (v[k, i] + 2.0 * v2[k, i] + 2.0 * v3[k, i] + v4[k, i])
+            v[k, i] += h / 6.0 * (a1[k, i] + 2.0 * a2[k, i] + 2.0 * a3[k, i] + a4[k, i])
+
+
+@njit(cache=True, nogil=True)
+def _check_impacts(t: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray,
+                   impact_t: np.ndarray, impact_radius_km: float) -> None:
+    for k in range(r.shape[0]):
+        if alive[k]:
+            rr = np.sqrt(r[k, 0] ** 2 + r[k, 1] ** 2 + r[k, 2] ** 2)
+            if not rr > impact_radius_km:  # also catches a non-finite radius
+                alive[k] = False
+                impact_t[k] = t
+                for i in range(3):
+                    v[k, i] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def start_history(t0: float, h: float, k: int, substeps: int, r: np.ndarray, v: np.ndarray,
+                  alive: np.ndarray, impact_t: np.ndarray, impact_radius_km: float,
+                  fm: tuple, hist_v: np.ndarray, hist_a: np.ndarray,
+                  states_r: np.ndarray, states_v: np.ndarray) -> None:
+    """Fill the derivative history at t0, t0+h, …, t0+(k−1)h by RK4 sub-steps.
+
+    On return ``r``, ``v`` hold the state at t0 + (k−1)h; ``states_r/v[j]`` the state at t0+jh;
+    ``hist_*[j]`` the derivative at t0 + (k−1−j)h (most recent first).
+    """
+    n = r.shape[0]
+    a = np.empty((n, 3))
+    for j in range(k):
+        if j > 0:
+            for i in range(substeps):
+                _rk4_step(t0 + (j - 1) * h + i * h / substeps, h / substeps, r, v, alive, fm)
+            _check_impacts(t0 + j * h, r, v, alive, impact_t, impact_radius_km)
+        states_r[j] = r
+        states_v[j] = v
+        accelerations_kernel(t0 + j * h, r, alive, fm, a)
+        hist_v[k - 1 - j] = v
+        hist_a[k - 1 - j] = a
+
+
+@njit(cache=True, nogil=True)
+def integrate_chunk(t: float, h: float, first_step: int, steps: int, every: int,
+                    r: np.ndarray, v: np.ndarray,
+                    hist_v: np.ndarray, hist_a: np.ndarray, beta_ab: np.ndarray,
+                    beta_am: np.ndarray, alive: np.ndarray, impact_t: np.ndarray,
+                    impact_radius_km: float, fm: tuple, out_r: np.ndarray,
+                    out_v: np.ndarray, reevaluate: bool) -> float:
+    """Advance ``steps`` PECE steps from TDB ``t`` (global step ``first_step``); the state after
+    global step g is written to ``out_*[g // every]`` when g is a multiple of ``every``.
+
+    With ``reevaluate`` False the step is PEC: the acceleration at the predicted state stands
+    in the history (one force evaluation a step); the velocity history is always the corrected
+    velocity, which costs nothing. ``r``, ``v``, ``hist_*`` and ``alive`` are updated in place;
+    returns the final time.
+    """
+    n = r.shape[0]
+    k = beta_ab.shape[0]
+    rp = np.empty((n, 3))
+    vp = np.empty((n, 3))
+    ap = np.empty((n, 3))
+    a_new = np.empty((n, 3))
+    for step in range(steps):
+        for s in range(n):
+            for i in range(3):
+                dr = 0.0
+                dv = 0.0
+                for j in range(k):
+                    dr += beta_ab[j] * hist_v[j, s, i]
+                    dv += beta_ab[j] * hist_a[j, s, i]
+                rp[s, i] = r[s, i] + h * dr
+                vp[s, i] = v[s, i] + h * dv
+        accelerations_kernel(t + h, rp, alive, fm, ap)
+        for s in range(n):
+            if not alive[s]:
+                continue
+            for i in range(3):
+                dr = beta_am[0] * vp[s, i]
+                dv = beta_am[0] * ap[s, i]
+                for j in range(1, k):
+                    dr += beta_am[j] * hist_v[j - 1, s, i]
+                    dv += beta_am[j] * hist_a[j - 1, s, i]
+                r[s, i] += h * dr
+                v[s, i] += h * dv
+        t += h
+        _check_impacts(t, r, v, alive, impact_t, impact_radius_km)
+        if reevaluate:
+            accelerations_kernel(t, r, alive, fm, a_new)
+        else:
+            a_new[:] = ap
+        for j in range(k - 1, 0, -1):
+            hist_v[j] = hist_v[j - 1]
+            hist_a[j] = hist_a[j - 1]
+        hist_v[0] = v
+        hist_a[0] = a_new
+        g = first_step + step + 1
+        if g % every == 0:
+            out_r[g // every] = r
+            out_v[g // every] = v
+    return t

@@ -1,0 +1,177 @@
+"""``propagate``: initial states + epoch + sample grid + force model → ephemeris.
+
+The public entry point of the astro library. It validates everything before any work starts
+(``ValueError`` with a message naming the quantity), tabulates the ephemerides, compiles the
+force model and runs the ABM integrator on the sample grid, satellites split over threads
+(the compiled kernels release the GIL), reporting progress between chunks of steps.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from workers.astro.constants import R_MOON_MEAN_KM
+from workers.astro.elements import elements_from_cartesian
+from workers.astro.ephemeris import build_table
+from workers.astro.forces.model import ForceModel, compile_force_model
+from workers.astro.frames import Frame
+from workers.astro.gravity_field import load_field
+from workers.astro.integrator import adams_coefficients, integrate_chunk, start_history
+from workers.astro.time import SampleGrid
+
+__all__ = ["Ephemeris", "IntegratorSettings", "PropagationCancelled", "propagate"]
+
+ProgressCallback = Callable[[float], None]
+
+
+class PropagationCancelled(Exception):
+    """Raised by a progress callback to stop a propagation between chunks."""
+
+
+@dataclass(frozen=True)
+class IntegratorSettings:
+    """Adams–Bashforth–Moulton settings: points k, largest step (s), PECE or PEC, RK4 start-up
+    sub-steps, threads and steps between progress reports."""
+
+    order: int = 12
+    max_step_s: float = 15.0
+    reevaluate: bool = True
+    startup_substeps: int = 32
+    threads: int = 2
+    chunk_steps: int = 2160
+
+    def step_for(self, output_step_s: float) -> tuple[float, int]:
+        """(integration step h, steps per output sample): h ≤ max_step_s and divides the output."""
+        every = max(1, math.ceil(output_step_s / self.max_step_s - 1e-9))
+        return output_step_s / every, every
+
+
+@dataclass(frozen=True)
+class Ephemeris:
+    """Positions (km) and velocities (km/s), shape (satellites, samples, 3), in ``frame``.
+
+    ``impact_index[k]`` is the first sample at or after satellite k's impact (−1 if none):
+    from there on its state is frozen at the impact point and it must not be used.
+    """
+
+    t_tdb_s: np.ndarray
+    r_km: np.ndarray
+    v_km_s: np.ndarray
+    impact_index: np.ndarray
+    frame: Frame = Frame.MOON_ICRF
+
+    @property
+    def valid(self) -> np.ndarray:
+        """(satellites, samples) mask: True where the satellite is still flying."""
+        idx = np.arange(self.t_tdb_s.size)
+        stop = np.where(self.impact_index < 0, self.t_tdb_s.size, self.impact_index)
+        return idx[None, :] < stop[:, None]
+
+
+def validate_states(states_km: np.ndarray, gm_km3_s2: float) -> None:
+    """Refuse non-finite, unbound, or surface-grazing initial states (ValueError)."""
+    if states_km.ndim != 2 or states_km.shape[1] != 6 or states_km.shape[0] == 0:
+        raise ValueError("initial_states must have shape (satellites, 6)")
+    if not np.all(np.isfinite(states_km)):
+        raise ValueError("initial_states contain NaN or infinite values")
+    for k, state in enumerate(states_km):
+        el = elements_from_cartesian(state[:3], state[3:], gm_km3_s2)
+        if not (0.0 <= el.e < 1.0) or el.a_km <= 0:
+            raise ValueError(f"satellite {k + 1}: orbit is not elliptic (e = {el.e:.6g})")
+        periapsis = el.a_km * (1.0 - el.e)
+        if periapsis <= R_MOON_MEAN_KM:
+            raise ValueError(f"satellite {k + 1}: periapsis radius {periapsis:.3f} km is under "
+                             f"the lunar surface ({R_MOON_MEAN_KM} km)")
+
+
+def propagate(
+    initial_states: np.ndarray,
+    grid: SampleGrid,
+    force_model: ForceModel,
+    *,
+    settings: IntegratorSettings | None = None,
+    progress: ProgressCallback | None = None,
+) -> Ephemeris:
+    """Propagate (satellites, 6) MOON_ICRF states (km, km/s) given at ``grid.start_utc``.
+
+    Returns the states on every sample of ``grid``. ``progress(fraction)`` is called between
+    chunks; it may raise :class:`PropagationCancelled` to stop.
+    """
+    settings = settings or IntegratorSettings()
+    states = np.array(initial_states, dtype=np.float64, ndmin=2)
+    field = load_field(force_model.gravity_field, force_model.degree, force_model.order)
+    validate_states(states, field.gm_km3_s2)
+    h, every = settings.step_for(grid.step_s)
+    k = settings.order
+    total_steps = (grid.samples - 1) * every
+    t0 = grid.start_tdb_s
+    table = build_table(t0, t0 + max(total_steps, k) * h)
+    fm = compile_force_model(force_model, table)
+    beta_ab, beta_am = adams_coefficients(k)
+
+    n_sat = states.shape[0]
+    groups = [g for g in np.array_split(np.arange(n_sat), min(settings.threads, n_sat)) if g.size]
+    r_out = np.empty((grid.samples, n_sat, 3))
+    v_out = np.empty((grid.samples, n_sat, 3))
+    impact_t = np.full(n_sat, np.inf)
+    done_steps = [0] * len(groups)
+    lock = threading.Lock()
+    stop = threading.Event()
+
+    def report(group: int, steps: int) -> None:
+        with lock:
+            done_steps[group] = steps
+            if progress is not None and not stop.is_set():
+                progress(sum(done_steps) / max(1, total_steps * len(groups)))
+
+    def run(group: int) -> None:
+        idx = groups[group]
+        r = np.ascontiguousarray(states[idx, :3])
+        v = np.ascontiguousarray(states[idx, 3:])
+        alive = np.ones(idx.size, dtype=np.bool_)
+        hit = np.full(idx.size, np.inf)
+        out_r = np.empty((grid.samples, idx.size, 3))
+        out_v = np.empty((grid.samples, idx.size, 3))
+        hist_v = np.empty((k, idx.size, 3))
+        hist_a = np.empty((k, idx.size, 3))
+        start_k = min(k, total_steps + 1)
+        sr, sv = np.empty((start_k, idx.size, 3)), np.empty((start_k, idx.size, 3))
+        start_history(t0, h, start_k, settings.startup_substeps, r, v, alive, hit,
+                      R_MOON_MEAN_KM, fm, hist_v[:start_k], hist_a[:start_k], sr, sv)
+        for j in range(0, start_k, every):
+            out_r[j // every], out_v[j // every] = sr[j], sv[j]
+        step = start_k - 1
+        while step < total_steps:
+            if stop.is_set():
+                return
+            n = min(settings.chunk_steps, total_steps - step)
+            integrate_chunk(t0 + step * h, h, step, n, every, r, v, hist_v, hist_a, beta_ab,
+                            beta_am, alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, settings.reevaluate)
+            step += n
+            report(group, step)
+        r_out[:, idx], v_out[:, idx] = out_r, out_v
+        impact_t[idx] = hit
+
+    with ThreadPoolExecutor(max_workers=len(groups)) as pool:
+        futures = [pool.submit(run, g) for g in range(len(groups))]
+        try:
+            for f in futures:
+                f.result()
+        except BaseException:
+            stop.set()
+            raise
+
+    t_samples = grid.t_tdb_s
+    impact_index = np.full(n_sat, -1, dtype=np.int64)
+    for s in np.flatnonzero(np.isfinite(impact_t)):
+        impact_index[s] = int(np.searchsorted(t_samples, impact_t[s] - 1e-9))
+        r_out[impact_index[s]:, s] = r_out[max(impact_index[s] - 1, 0), s]
+        v_out[impact_index[s]:, s] = 0.0
+    return Ephemeris(t_samples, np.ascontiguousarray(r_out.transpose(1, 0, 2)),
+                     np.ascontiguousarray(v_out.transpose(1, 0, 2)), impact_index)
