@@ -39,7 +39,7 @@ class IntegratorSettings:
     """Adams–Bashforth–Moulton settings: points k, largest step (s), PECE or PEC, RK4 start-up
     sub-steps, threads and steps between progress reports."""
 
-    order: int = 12
+    order: int = 8  # at h = 15 s orders 8–14 err alike (0.33–0.5 m/day, degree 100): see benchmark
     max_step_s: float = 15.0
     reevaluate: bool = True
     startup_substeps: int = 32

@@ -1,0 +1,49 @@
+"""The study's constellations as full scenario specs (DESIGN.md §5 names).
+
+Elements in MOON_J2000_EQ, epoch 2025-01-01T00:00:00Z, 39,360 samples at 60 s, rover at 90° S
+in MOON_ME, the brief's link, the default force model (GRGM1200A 100×100, Earth, Sun, SRP).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from service.spec import ScenarioSpec
+
+__all__ = ["PRESETS", "preset_body", "preset_spec"]
+
+_PLANES = {"single": [0.0], "double": [0.0, 90.0], "triple": [0.0, 120.0, 240.0],
+           "quad": [0.0, 90.0, 225.0, 315.0]}
+
+
+def _study(count: int, planes: str) -> dict[str, Any]:
+    return {"name": f"paper-{count}-{planes}",
+            "satellites": {"constellation": {"kind": "study", "count": count,
+                                             "ta_step_deg": 360.0 / count,
+                                             "raan_deg": _PLANES[planes]}}}
+
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper-single-sat": {"name": "paper-single-sat",
+                         "satellites": {"elements": [{"raan_deg": 0.0, "ta_deg": 0.0}]}},
+    **{f"paper-{k}-{p}": _study(k, p) for k in (30, 40) for p in _PLANES},
+}
+PRESET_DESCRIPTIONS = {
+    "paper-single-sat": "The study's single satellite: ν 0°, Ω 0°.",
+    **{f"paper-{k}-{p}": f"The study's {k} satellites in {p} plane(s), Ω {_PLANES[p]}°"
+       for k in (30, 40) for p in _PLANES},
+}
+PRESET_DESCRIPTIONS["paper-40-quad"] += " (the benchmark)."
+
+
+def preset_body(name: str) -> dict[str, Any]:
+    """The preset's full spec as a plain JSON object (defaults filled in)."""
+    return preset_spec(name).model_dump(mode="json", exclude_none=True)
+
+
+def preset_spec(name: str) -> ScenarioSpec:
+    try:
+        body = PRESETS[name]
+    except KeyError:
+        raise KeyError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
+    return ScenarioSpec.model_validate(body)

@@ -1,0 +1,249 @@
+"""The scenario spec: the one contract of the CLI, the API and the workers (DESIGN.md §4.1).
+
+Pydantic v2 models. Every field carries its unit in its name, a default where the study gives
+one, and bounds; unknown fields are refused, so a typo never passes silently. Angles are in
+degrees here (API fields) and converted to radians once, in ``workers.pipeline``.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+__all__ = [
+    "MAX_SAMPLES",
+    "ScenarioSpec",
+    "merge_patch",
+]
+
+MAX_SAMPLES = 1_000_000
+MAX_SATELLITES = 1000
+EPHEMERIS_FIRST = datetime(1972, 1, 1, tzinfo=UTC)  # leap-second table starts here
+EPHEMERIS_LAST = datetime(2149, 12, 31, tzinfo=UTC)  # de440s.bsp ends 2150-01-22
+
+InertialFrame = Literal["MOON_J2000_EQ", "MOON_ICRF"]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+def _aware_utc(value: datetime) -> datetime:
+    if value.tzinfo is None:
+        raise ValueError("must carry a time zone; write UTC with a trailing Z")
+    value = value.astimezone(UTC)
+    if not EPHEMERIS_FIRST <= value <= EPHEMERIS_LAST:
+        raise ValueError(f"must be within [{EPHEMERIS_FIRST:%Y-%m-%d}, {EPHEMERIS_LAST:%Y-%m-%d}]"
+                         " (leap-second table and DE440 coverage)")
+    return value
+
+
+UtcDatetime = Annotated[datetime, AfterValidator(_aware_utc)]
+Angle = Annotated[float, Field(ge=-360.0, le=360.0)]
+
+
+class OrbitShape(_Model):
+    frame: InertialFrame = "MOON_J2000_EQ"
+    a_km: float = Field(1837.4, gt=1737.4, le=100000.0, description="semi-major axis, km")
+    e: float = Field(0.0, ge=0.0, lt=1.0, description="eccentricity")
+    i_deg: float = Field(90.0, ge=0.0, le=180.0, description="inclination, deg")
+    argp_deg: Angle = Field(0.0, description="argument of periapsis, deg")
+
+
+class ElementsSpec(OrbitShape):
+    """One satellite's osculating elements at the scenario epoch."""
+
+    raan_deg: Angle = 0.0
+    ta_deg: Angle = 0.0
+
+
+class StudyConstellation(OrbitShape):
+    """The study's layout: satellite k at ν = (k−1)·ta_step_deg, plane (k−1) mod P."""
+
+    kind: Literal["study"] = "study"
+    count: int = Field(40, ge=1, le=MAX_SATELLITES)
+    ta_step_deg: float = Field(9.0, ge=0.0, le=360.0)
+    raan_deg: list[Angle] = Field(default_factory=lambda: [0.0, 90.0, 225.0, 315.0],
+                                  min_length=1, max_length=MAX_SATELLITES)
+
+
+class WalkerConstellation(OrbitShape):
+    """Walker T/P/F delta or star pattern."""
+
+    kind: Literal["walker"]
+    total: int = Field(ge=1, le=MAX_SATELLITES)
+    planes: int = Field(ge=1, le=MAX_SATELLITES)
+    phasing: int = Field(0, ge=0)
+    pattern: Literal["delta", "star"] = "delta"
+    raan0_deg: Angle = 0.0
+
+    @model_validator(mode="after")
+    def _divisible(self) -> WalkerConstellation:
+        if self.total % self.planes:
+            raise ValueError(f"total ({self.total}) must be a multiple of planes ({self.planes})")
+        if self.phasing >= self.planes:
+            raise ValueError(f"phasing must be within [0, planes − 1 = {self.planes - 1}]")
+        return self
+
+
+Constellation = Annotated[StudyConstellation | WalkerConstellation, Field(discriminator="kind")]
+
+
+class Satellites(_Model):
+    """Exactly one of ``elements`` or ``constellation``."""
+
+    elements: list[ElementsSpec] | None = Field(None, min_length=1, max_length=MAX_SATELLITES)
+    constellation: Constellation | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> Satellites:
+        given = [k for k in ("elements", "constellation") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of 'elements' or 'constellation'")
+        return self
+
+
+class Gravity(_Model):
+    field: Literal["GRGM1200A"] = "GRGM1200A"
+    degree: int = Field(100, ge=0, le=200)
+    order: int = Field(100, ge=0, le=200)
+
+    @model_validator(mode="after")
+    def _order_le_degree(self) -> Gravity:
+        if self.order > self.degree:
+            raise ValueError(f"order ({self.order}) must not exceed degree ({self.degree})")
+        return self
+
+
+class Srp(_Model):
+    enabled: bool = True
+    cr: float = Field(1.3, ge=0.0, le=3.0, description="reflectivity coefficient")
+    area_m2: float = Field(2.0, ge=0.0, le=1000.0)
+    mass_kg: float = Field(200.0, gt=0.0, le=100000.0)
+
+
+class Albedo(_Model):
+    enabled: bool = False
+
+
+class Integrator(_Model):
+    max_step_s: float = Field(15.0, ge=0.5, le=120.0, description="largest ABM step, s")
+
+
+class ForceModelSpec(_Model):
+    gravity: Gravity = Field(default_factory=Gravity)
+    third_bodies: list[Literal["earth", "sun"]] = Field(default_factory=lambda: ["earth", "sun"])
+    srp: Srp = Field(default_factory=Srp)
+    albedo: Albedo = Field(default_factory=Albedo)
+    integrator: Integrator = Field(default_factory=Integrator)
+
+
+class HorizonPoint(_Model):
+    azimuth_deg: float = Field(ge=0.0, le=360.0)
+    elevation_deg: float = Field(ge=-10.0, le=90.0)
+
+
+class SiteSpec(_Model):
+    lat_deg: float = Field(-90.0, ge=-90.0, le=90.0)
+    lon_deg: float = Field(0.0, ge=-180.0, le=360.0)
+    height_m: float = Field(0.0, ge=-10000.0, le=20000.0)
+    elevation_mask_deg: float = Field(0.0, ge=-10.0, le=90.0)
+    terrain_mask: list[HorizonPoint] | None = Field(
+        None, min_length=2, max_length=3600,
+        description="horizon elevation by azimuth (from north through east), MOON_ME")
+
+
+class LinkSpec(_Model):
+    transmit_power_w: float = Field(1000.0, gt=0.0, le=1e7)
+    wavelength_nm: float = Field(1064.0, ge=200.0, le=20000.0)
+    laser_efficiency: float = Field(0.51, gt=0.0, le=1.0)
+    tx_aperture_m: float = Field(0.3, gt=0.0, le=10.0)
+    misalignment_factor: float = Field(1.0, ge=0.0, le=1.0)
+    pointing_jitter_urad: float = Field(0.0, ge=0.0, le=10000.0)
+
+
+class ReceiverSpec(_Model):
+    diameter_m: float = Field(2.0, gt=0.0, le=100.0)
+    cell_efficiency: float = Field(0.689, gt=0.0, le=1.0)
+
+
+class SelectionSpec(_Model):
+    rule: Literal["min_range", "max_power"] = "min_range"
+    min_dwell_s: float = Field(0.0, ge=0.0, le=86400.0)
+    panel: Literal["tracking", "fixed"] | None = Field(
+        None, description="panel whose power max_power maximises (default: the first listed)")
+
+
+class BatterySpec(_Model):
+    load_w: float = Field(ge=0.0, le=1e6)
+    capacity_wh: float = Field(gt=0.0, le=1e8)
+    initial_soc: float = Field(1.0, ge=0.0, le=1.0)
+    charge_efficiency: float = Field(0.95, gt=0.0, le=1.0)
+
+
+Panel = Literal["tracking", "fixed"]
+
+
+class ScenarioSpec(_Model):
+    """A full scenario. Every field has a default except the satellites."""
+
+    name: str = Field("scenario", max_length=200)
+    epoch: UtcDatetime = Field(datetime(2025, 1, 1, tzinfo=UTC),
+                               description="first sample, UTC (ISO 8601 with Z)")
+    step_s: float = Field(60.0, ge=1.0, le=86400.0)
+    samples: int | None = Field(None, ge=2, le=MAX_SAMPLES)
+    duration_s: float | None = Field(None, gt=0.0, le=10 * 365.25 * 86400.0,
+                                     description="alternative to samples: window length, s")
+    satellites: Satellites
+    force_model: ForceModelSpec = Field(default_factory=ForceModelSpec)
+    site: SiteSpec = Field(default_factory=SiteSpec)
+    link: LinkSpec = Field(default_factory=LinkSpec)
+    receiver: ReceiverSpec = Field(default_factory=ReceiverSpec)
+    panels: list[Panel] = Field(default_factory=lambda: ["tracking", "fixed"], min_length=1,
+                                max_length=2)
+    fixed_model: Literal["cosine", "projected"] = "cosine"
+    selection: SelectionSpec = Field(default_factory=SelectionSpec)
+    battery: BatterySpec | None = None
+
+    @model_validator(mode="after")
+    def _resolve(self) -> ScenarioSpec:
+        if len(set(self.panels)) != len(self.panels):
+            raise ValueError("panels must not repeat")
+        if self.samples is None:
+            if self.duration_s is None:
+                self.samples = 39360
+            else:
+                self.samples = int(self.duration_s // self.step_s) + 1
+                if self.samples > MAX_SAMPLES:
+                    raise ValueError(f"duration_s / step_s gives {self.samples} samples, more "
+                                     f"than the limit {MAX_SAMPLES}")
+        self.duration_s = None
+        if self.selection.panel is not None and self.selection.panel not in self.panels:
+            raise ValueError(f"selection.panel {self.selection.panel!r} is not in panels")
+        end = self.epoch.timestamp() + (self.samples - 1) * self.step_s
+        if end > EPHEMERIS_LAST.timestamp():
+            raise ValueError("the window must end before 2149-12-31 (DE440 coverage)")
+        return self
+
+    @property
+    def satellite_count(self) -> int:
+        sats = self.satellites
+        if sats.elements is not None:
+            return len(sats.elements)
+        c = sats.constellation
+        return c.count if isinstance(c, StudyConstellation) else c.total
+
+
+def merge_patch(target: Any, patch: Any) -> Any:
+    """RFC 7396 JSON Merge Patch: objects merge recursively, null removes, the rest replaces."""
+    if not isinstance(patch, dict):
+        return patch
+    result = dict(target) if isinstance(target, dict) else {}
+    for key, value in patch.items():
+        if value is None:
+            result.pop(key, None)
+        else:
+            result[key] = merge_patch(result.get(key), value)
+    return result

@@ -1,0 +1,84 @@
+"""Gaussian-beam laser link (BRIEF.md §4): beam radius, captured power, panel models, jitter.
+
+Optics in SI: ranges and lengths in m, powers in W, angles in rad.
+
+* divergence θ = λ/d_l, waist w0 = λ/(πθ), Rayleigh range z_R = π w0²/λ,
+  beam radius w(z) = w0·√(1 + (z/z_R)²);
+* irradiance I(r, z) = (2 η_t P_I/(π w²))·exp(−2r²/w²);
+* tracking disc of radius a: P_R = η_t P_I (1 − exp(−2a²/w²));
+* fixed disc, ``cosine`` (the study's model): P_R = η_t P_I (1 − exp(−2a²/w²))·cos ψ;
+* fixed disc, ``projected`` (exact for a beam centred on the disc): the tilted disc seen along
+  the beam is an ellipse of semi-axes a and a cos ψ, so
+  P_R = η_t P_I·(1/2π)∫₀²π (1 − exp(−2R(φ)²/w²)) dφ, R(φ) = a cos ψ/√(cos²ψ cos²φ + sin²φ),
+  by the trapezoidal rule (spectrally accurate for this smooth periodic integrand);
+* pointing jitter, σ per axis (rad), radial error Rayleigh with scale σz: the mean irradiance
+  is the beam convolved with a 2-D Gaussian of variance (σz)², i.e. again Gaussian with
+  w_eff² = w² + 4σ²z², so the expected captured power uses w_eff (exact in expectation);
+* harvested electrical power P_H = P_R·L_m·η_r; efficiency ζ = P_H/P_I.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["LinkParameters", "beam_radius_m", "capture_fraction", "harvested_power_w"]
+
+_PROJECTED_NODES = 128
+
+
+@dataclass(frozen=True)
+class LinkParameters:
+    """Transmitter, receiver and losses (SI; efficiencies and L_m as fractions 0…1)."""
+
+    transmit_power_w: float = 1000.0
+    wavelength_m: float = 1064e-9
+    laser_efficiency: float = 0.51
+    tx_aperture_m: float = 0.3
+    misalignment_factor: float = 1.0
+    pointing_jitter_rad: float = 0.0
+    receiver_diameter_m: float = 2.0
+    cell_efficiency: float = 0.689
+
+    @property
+    def waist_m(self) -> float:
+        """w0 = λ/(πθ) with θ = λ/d_l, i.e. d_l/π."""
+        return self.wavelength_m / (np.pi * (self.wavelength_m / self.tx_aperture_m))
+
+
+def beam_radius_m(range_m: np.ndarray, waist_m: float, wavelength_m: float) -> np.ndarray:
+    """w(z) = w0·√(1 + (zλ/(π w0²))²) (m); BRIEF.md §4."""
+    z = np.asarray(range_m, dtype=float)
+    return waist_m * np.sqrt(1.0 + (z * wavelength_m / (np.pi * waist_m**2)) ** 2)
+
+
+def capture_fraction(beam_m: np.ndarray, radius_m: float, incidence_rad: np.ndarray,
+                     model: str) -> np.ndarray:
+    """Fraction of the transmitted optical power landing on the disc, for a panel ``model``:
+    ``tracking`` (ψ ignored), ``cosine`` or ``projected`` (see module docstring)."""
+    w = np.asarray(beam_m, dtype=float)
+    disc = -np.expm1(-2.0 * radius_m**2 / w**2)
+    if model == "tracking":
+        return disc
+    cos_psi = np.clip(np.cos(incidence_rad), 0.0, 1.0)
+    if model == "cosine":
+        return disc * cos_psi
+    if model == "projected":
+        phi = np.linspace(0.0, 2 * np.pi, _PROJECTED_NODES, endpoint=False)
+        c = cos_psi[..., None]
+        rim = radius_m * c / np.sqrt(c**2 * np.cos(phi) ** 2 + np.sin(phi) ** 2)
+        return np.mean(-np.expm1(-2.0 * rim**2 / w[..., None] ** 2), axis=-1)
+    raise ValueError(f"unknown panel model {model!r}")
+
+
+def harvested_power_w(range_m: np.ndarray, incidence_rad: np.ndarray, link: LinkParameters,
+                      model: str) -> np.ndarray:
+    """Harvested electrical power P_H (W) at ranges (m) and incidence angles (rad)."""
+    z = np.asarray(range_m, dtype=float)
+    w = beam_radius_m(z, link.waist_m, link.wavelength_m)
+    if link.pointing_jitter_rad > 0.0:
+        w = np.sqrt(w**2 + 4.0 * (link.pointing_jitter_rad * z) ** 2)
+    fraction = capture_fraction(w, link.receiver_diameter_m / 2.0, incidence_rad, model)
+    return (link.laser_efficiency * link.transmit_power_w * fraction
+            * link.misalignment_factor * link.cell_efficiency)
