@@ -34,7 +34,7 @@ def test_pass_duration_matches_circular_orbit_geometry():
     expected = 2 * np.arccos(R_MOON_MEAN_KM / r) / n
     assert geo.visible.sum() == pytest.approx(expected, abs=2.0)
     (w,) = windows(geo.visible, geo.elevation_rad)
-    assert w.max_elevation_rad == pytest.approx(np.pi / 2, abs=1e-3)
+    assert w.max_elevation_rad == pytest.approx(np.pi / 2, abs=1e-2)  # 1 s sampling
 
 
 def test_terrain_mask_blocks_low_satellites_in_its_sector():

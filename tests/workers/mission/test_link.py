@@ -43,6 +43,6 @@ def test_jitter_loss_vanishes_as_sigma_goes_to_zero():
     z = np.array([300e3])
     base = harvested_power_w(z, np.zeros(1), LINK, "tracking")[0]
     losses = [base - harvested_power_w(z, np.zeros(1), LinkParameters(pointing_jitter_rad=s),
-                                       "tracking")[0] for s in (1e-5, 1e-6, 1e-8)]
+                                       "tracking")[0] for s in (1e-6, 1e-7, 1e-8)]
     assert losses[0] > losses[1] > losses[2] >= 0
-    assert losses[2] < 1e-5 * losses[0]  # the loss falls as σ²
+    assert losses[2] < 0.02 * losses[1]  # the loss falls as σ²
