@@ -12,26 +12,42 @@ from service.spec import ScenarioSpec
 
 __all__ = ["PRESETS", "preset_body", "preset_spec"]
 
-_PLANES = {"single": [0.0], "double": [0.0, 90.0], "triple": [0.0, 120.0, 240.0],
-           "quad": [0.0, 90.0, 225.0, 315.0]}
+_PLANES = {
+    "single": [0.0],
+    "double": [0.0, 90.0],
+    "triple": [0.0, 120.0, 240.0],
+    "quad": [0.0, 90.0, 225.0, 315.0],
+}
 
 
 def _study(count: int, planes: str) -> dict[str, Any]:
-    return {"name": f"paper-{count}-{planes}",
-            "satellites": {"constellation": {"kind": "study", "count": count,
-                                             "ta_step_deg": 360.0 / count,
-                                             "raan_deg": _PLANES[planes]}}}
+    return {
+        "name": f"paper-{count}-{planes}",
+        "satellites": {
+            "constellation": {
+                "kind": "study",
+                "count": count,
+                "ta_step_deg": 360.0 / count,
+                "raan_deg": _PLANES[planes],
+            }
+        },
+    }
 
 
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper-single-sat": {"name": "paper-single-sat",
-                         "satellites": {"elements": [{"raan_deg": 0.0, "ta_deg": 0.0}]}},
+    "paper-single-sat": {
+        "name": "paper-single-sat",
+        "satellites": {"elements": [{"raan_deg": 0.0, "ta_deg": 0.0}]},
+    },
     **{f"paper-{k}-{p}": _study(k, p) for k in (30, 40) for p in _PLANES},
 }
 PRESET_DESCRIPTIONS = {
     "paper-single-sat": "The study's single satellite: ν 0°, Ω 0°.",
-    **{f"paper-{k}-{p}": f"The study's {k} satellites in {p} plane(s), Ω {_PLANES[p]}°"
-       for k in (30, 40) for p in _PLANES},
+    **{
+        f"paper-{k}-{p}": f"The study's {k} satellites in {p} plane(s), Ω {_PLANES[p]}°"
+        for k in (30, 40)
+        for p in _PLANES
+    },
 }
 PRESET_DESCRIPTIONS["paper-40-quad"] += " (the benchmark)."
 

@@ -35,8 +35,10 @@ def _aware_utc(value: datetime) -> datetime:
         raise ValueError("must carry a time zone; write UTC with a trailing Z")
     value = value.astimezone(UTC)
     if not EPHEMERIS_FIRST <= value <= EPHEMERIS_LAST:
-        raise ValueError(f"must be within [{EPHEMERIS_FIRST:%Y-%m-%d}, {EPHEMERIS_LAST:%Y-%m-%d}]"
-                         " (leap-second table and DE440 coverage)")
+        raise ValueError(
+            f"must be within [{EPHEMERIS_FIRST:%Y-%m-%d}, {EPHEMERIS_LAST:%Y-%m-%d}]"
+            " (leap-second table and DE440 coverage)"
+        )
     return value
 
 
@@ -65,8 +67,9 @@ class StudyConstellation(OrbitShape):
     kind: Literal["study"] = "study"
     count: int = Field(40, ge=1, le=MAX_SATELLITES)
     ta_step_deg: float = Field(9.0, ge=0.0, le=360.0)
-    raan_deg: list[Angle] = Field(default_factory=lambda: [0.0, 90.0, 225.0, 315.0],
-                                  min_length=1, max_length=MAX_SATELLITES)
+    raan_deg: list[Angle] = Field(
+        default_factory=lambda: [0.0, 90.0, 225.0, 315.0], min_length=1, max_length=MAX_SATELLITES
+    )
 
 
 class WalkerConstellation(OrbitShape):
@@ -151,8 +154,11 @@ class SiteSpec(_Model):
     height_m: float = Field(0.0, ge=-10000.0, le=20000.0)
     elevation_mask_deg: float = Field(0.0, ge=-10.0, le=90.0)
     terrain_mask: list[HorizonPoint] | None = Field(
-        None, min_length=2, max_length=3600,
-        description="horizon elevation by azimuth (from north through east), MOON_ME")
+        None,
+        min_length=2,
+        max_length=3600,
+        description="horizon elevation by azimuth (from north through east), MOON_ME",
+    )
 
 
 class LinkSpec(_Model):
@@ -173,7 +179,8 @@ class SelectionSpec(_Model):
     rule: Literal["min_range", "max_power"] = "min_range"
     min_dwell_s: float = Field(0.0, ge=0.0, le=86400.0)
     panel: Literal["tracking", "fixed"] | None = Field(
-        None, description="panel whose power max_power maximises (default: the first listed)")
+        None, description="panel whose power max_power maximises (default: the first listed)"
+    )
 
 
 class BatterySpec(_Model):
@@ -190,19 +197,25 @@ class ScenarioSpec(_Model):
     """A full scenario. Every field has a default except the satellites."""
 
     name: str = Field("scenario", max_length=200)
-    epoch: UtcDatetime = Field(datetime(2025, 1, 1, tzinfo=UTC),
-                               description="first sample, UTC (ISO 8601 with Z)")
+    epoch: UtcDatetime = Field(
+        datetime(2025, 1, 1, tzinfo=UTC), description="first sample, UTC (ISO 8601 with Z)"
+    )
     step_s: float = Field(60.0, ge=1.0, le=86400.0)
     samples: int | None = Field(None, ge=2, le=MAX_SAMPLES)
-    duration_s: float | None = Field(None, gt=0.0, le=10 * 365.25 * 86400.0,
-                                     description="alternative to samples: window length, s")
+    duration_s: float | None = Field(
+        None,
+        gt=0.0,
+        le=10 * 365.25 * 86400.0,
+        description="alternative to samples: window length, s",
+    )
     satellites: Satellites
     force_model: ForceModelSpec = Field(default_factory=ForceModelSpec)
     site: SiteSpec = Field(default_factory=SiteSpec)
     link: LinkSpec = Field(default_factory=LinkSpec)
     receiver: ReceiverSpec = Field(default_factory=ReceiverSpec)
-    panels: list[Panel] = Field(default_factory=lambda: ["tracking", "fixed"], min_length=1,
-                                max_length=2)
+    panels: list[Panel] = Field(
+        default_factory=lambda: ["tracking", "fixed"], min_length=1, max_length=2
+    )
     fixed_model: Literal["cosine", "projected"] = "cosine"
     selection: SelectionSpec = Field(default_factory=SelectionSpec)
     battery: BatterySpec | None = None
@@ -217,8 +230,10 @@ class ScenarioSpec(_Model):
             else:
                 self.samples = int(self.duration_s // self.step_s) + 1
                 if self.samples > MAX_SAMPLES:
-                    raise ValueError(f"duration_s / step_s gives {self.samples} samples, more "
-                                     f"than the limit {MAX_SAMPLES}")
+                    raise ValueError(
+                        f"duration_s / step_s gives {self.samples} samples, more "
+                        f"than the limit {MAX_SAMPLES}"
+                    )
         self.duration_s = None
         if self.selection.panel is not None and self.selection.panel not in self.panels:
             raise ValueError(f"selection.panel {self.selection.panel!r} is not in panels")

@@ -8,15 +8,12 @@ Degrees become radians here, once.
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from service.spec import ScenarioSpec, StudyConstellation
-from workers.astro.constants import GM_MOON_DE440_KM3_S2
+from service.spec import ScenarioSpec
 from workers.astro.elements import cartesian_from_elements
 from workers.astro.forces.model import ForceModel, SpacecraftSurface
 from workers.astro.frames import Frame, rotation_to_icrf
@@ -25,13 +22,18 @@ from workers.astro.propagation import Ephemeris, IntegratorSettings, propagate
 from workers.astro.site import Site
 from workers.astro.time import SampleGrid
 from workers.mission import access, link, metrics, selection
-from workers.mission.constellation import ElementSet, study_layout, walker
 from workers.mission.energy import BatteryModel, simulate
+from workers.satellites import element_set, propagation_keys
 
-__all__ = ["AnalysisResult", "analyse", "grid_of", "propagate_batch", "run_scenario",
-           "satellite_states"]
+__all__ = [
+    "AnalysisResult",
+    "analyse",
+    "grid_of",
+    "propagate_batch",
+    "run_scenario",
+    "satellite_states",
+]
 
-SOFTWARE_VERSION = "0.1.0"
 ProgressCallback = Callable[[float], None]
 
 
@@ -39,35 +41,14 @@ def grid_of(spec: ScenarioSpec) -> SampleGrid:
     return SampleGrid(spec.epoch, spec.step_s, int(spec.samples))
 
 
-def element_set(spec: ScenarioSpec) -> ElementSet:
-    """The spec's satellites as elements (km, rad) in their frame."""
-    sats = spec.satellites
-    rad = np.deg2rad
-    if sats.elements is not None:
-        frames = {e.frame for e in sats.elements}
-        if len(frames) != 1:
-            raise ValueError("all element sets of one scenario must use one frame")
-        els = sats.elements
-        arr = {k: np.array([getattr(e, k) for e in els], dtype=float)
-               for k in ("a_km", "e", "i_deg", "raan_deg", "argp_deg", "ta_deg")}
-        return ElementSet(Frame(frames.pop()), arr["a_km"], arr["e"], rad(arr["i_deg"]),
-                          rad(arr["raan_deg"]), rad(arr["argp_deg"]), rad(arr["ta_deg"]),
-                          np.zeros(len(els), dtype=int))
-    c = sats.constellation
-    if isinstance(c, StudyConstellation):
-        return study_layout(c.count, rad(c.ta_step_deg), list(rad(c.raan_deg)), Frame(c.frame),
-                            c.a_km, c.e, rad(c.i_deg), rad(c.argp_deg))
-    return walker(c.total, c.planes, c.phasing, Frame(c.frame), c.a_km, c.e, rad(c.i_deg),
-                  rad(c.argp_deg), rad(c.raan0_deg), c.pattern)
-
-
 def satellite_states(spec: ScenarioSpec) -> np.ndarray:
     """(K, 6) initial MOON_ICRF states (km, km/s) at the epoch, GM of the scenario's field."""
     els = element_set(spec)
     gm = load_field(spec.force_model.gravity.field, 0).gm_km3_s2
-    r, v = cartesian_from_elements(els.a_km, els.e, els.i_rad, els.raan_rad, els.argp_rad,
-                                   els.ta_rad, gm)
-    to_icrf = rotation_to_icrf(els.frame, grid_of(spec).start_tdb_s)
+    r, v = cartesian_from_elements(
+        els.a_km, els.e, els.i_rad, els.raan_rad, els.argp_rad, els.ta_rad, gm
+    )
+    to_icrf = rotation_to_icrf(Frame(els.frame), grid_of(spec).start_tdb_s)
     if to_icrf.matrix.ndim == 3:
         to_icrf = type(to_icrf)(to_icrf.src, to_icrf.dst, to_icrf.matrix[0])
     return np.hstack([to_icrf.apply(r), to_icrf.apply(v)])
@@ -75,33 +56,36 @@ def satellite_states(spec: ScenarioSpec) -> np.ndarray:
 
 def force_model_of(spec: ScenarioSpec) -> ForceModel:
     fm = spec.force_model
-    return ForceModel(fm.gravity.field, fm.gravity.degree, fm.gravity.order,
-                      tuple(fm.third_bodies), fm.srp.enabled, fm.albedo.enabled,
-                      SpacecraftSurface(fm.srp.cr, fm.srp.area_m2, fm.srp.mass_kg))
+    return ForceModel(
+        fm.gravity.field,
+        fm.gravity.degree,
+        fm.gravity.order,
+        tuple(fm.third_bodies),
+        fm.srp.enabled,
+        fm.albedo.enabled,
+        SpacecraftSurface(fm.srp.cr, fm.srp.area_m2, fm.srp.mass_kg),
+    )
 
 
 def integrator_of(spec: ScenarioSpec, threads: int = 2) -> IntegratorSettings:
     return IntegratorSettings(max_step_s=spec.force_model.integrator.max_step_s, threads=threads)
 
 
-def propagation_key(state: np.ndarray, spec: ScenarioSpec) -> str:
-    """Content hash of everything that determines one satellite's ephemeris."""
-    payload = {
-        "state": [float(x).hex() for x in state],
-        "epoch": spec.epoch.isoformat(), "step_s": spec.step_s, "samples": spec.samples,
-        "force_model": spec.force_model.model_dump(mode="json"),
-        "software": SOFTWARE_VERSION,
-        "data": ["de440s.bsp", "moon_pa_de440_200625.bpc", "gggrx_1200a_sha.tab"],
-    }
-    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
-
-
-def propagate_batch(spec: ScenarioSpec, indices: list[int], threads: int = 2,
-                    progress: ProgressCallback | None = None) -> Ephemeris:
+def propagate_batch(
+    spec: ScenarioSpec,
+    indices: list[int],
+    threads: int = 2,
+    progress: ProgressCallback | None = None,
+) -> Ephemeris:
     """Propagate the satellites at 0-based ``indices`` of the spec."""
     states = satellite_states(spec)[indices]
-    return propagate(states, grid_of(spec), force_model_of(spec),
-                     settings=integrator_of(spec, threads), progress=progress)
+    return propagate(
+        states,
+        grid_of(spec),
+        force_model_of(spec),
+        settings=integrator_of(spec, threads),
+        progress=progress,
+    )
 
 
 @dataclass
@@ -116,9 +100,15 @@ class AnalysisResult:
 def link_parameters(spec: ScenarioSpec) -> link.LinkParameters:
     s = spec
     return link.LinkParameters(
-        s.link.transmit_power_w, s.link.wavelength_nm * 1e-9, s.link.laser_efficiency,
-        s.link.tx_aperture_m, s.link.misalignment_factor, s.link.pointing_jitter_urad * 1e-6,
-        s.receiver.diameter_m, s.receiver.cell_efficiency)
+        s.link.transmit_power_w,
+        s.link.wavelength_nm * 1e-9,
+        s.link.laser_efficiency,
+        s.link.tx_aperture_m,
+        s.link.misalignment_factor,
+        s.link.pointing_jitter_urad * 1e-6,
+        s.receiver.diameter_m,
+        s.receiver.cell_efficiency,
+    )
 
 
 def _panel_model(spec: ScenarioSpec, panel: str) -> str:
@@ -128,14 +118,18 @@ def _panel_model(spec: ScenarioSpec, panel: str) -> str:
 def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
     """Access, selection, link and metrics for a propagated scenario (numpy, no I/O)."""
     grid = grid_of(spec)
-    site = Site(np.deg2rad(spec.site.lat_deg), np.deg2rad(spec.site.lon_deg),
-                spec.site.height_m / 1000.0).in_icrf(eph.t_tdb_s)
+    site = Site(
+        np.deg2rad(spec.site.lat_deg), np.deg2rad(spec.site.lon_deg), spec.site.height_m / 1000.0
+    ).in_icrf(eph.t_tdb_s)
     horizon = None
     if spec.site.terrain_mask:
-        horizon = (np.deg2rad([p.azimuth_deg for p in spec.site.terrain_mask]),
-                   np.deg2rad([p.elevation_deg for p in spec.site.terrain_mask]))
-    geo = access.geometry(eph.r_km, eph.valid, site, np.deg2rad(spec.site.elevation_mask_deg),
-                          horizon)
+        horizon = (
+            np.deg2rad([p.azimuth_deg for p in spec.site.terrain_mask]),
+            np.deg2rad([p.elevation_deg for p in spec.site.terrain_mask]),
+        )
+    geo = access.geometry(
+        eph.r_km, eph.valid, site, np.deg2rad(spec.site.elevation_mask_deg), horizon
+    )
     incidence = np.pi / 2 - geo.elevation_rad  # panel normal = local vertical
     params = link_parameters(spec)
     range_m = geo.range_km * 1000.0
@@ -158,38 +152,79 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
         "elevation_deg": np.rad2deg(sel_elevation),
         "visible_count": geo.visible.sum(axis=0).astype(np.int32),
     }
-    summary: dict = {"samples": grid.samples, "step_s": spec.step_s,
-                     "access": metrics.access_summary(linked, spec.step_s),
-                     "handovers": selection.count_handovers(chosen), "panels": {}}
+    summary: dict = {
+        "samples": grid.samples,
+        "step_s": spec.step_s,
+        "access": metrics.access_summary(linked, spec.step_s),
+        "handovers": selection.count_handovers(chosen),
+        "panels": {},
+    }
     for panel in spec.panels:
-        power = np.where(linked, link.harvested_power_w(sel_range_km * 1000.0, sel_incidence,
-                                                        params, _panel_model(spec, panel)), 0.0)
+        power = np.where(
+            linked,
+            link.harvested_power_w(
+                sel_range_km * 1000.0, sel_incidence, params, _panel_model(spec, panel)
+            ),
+            0.0,
+        )
         series[f"{panel}_harvested_power_w"] = power
         series[f"{panel}_efficiency"] = power / params.transmit_power_w
-        summary["panels"][panel] = metrics.panel_summary(power, linked,
-                                                         params.transmit_power_w, spec.step_s)
+        summary["panels"][panel] = metrics.panel_summary(
+            power, linked, params.transmit_power_w, spec.step_s
+        )
     if spec.battery is not None:
         b = spec.battery
         drive = series[f"{spec.panels[0]}_harvested_power_w"]
-        res = simulate(drive, BatteryModel(b.load_w, b.capacity_wh, b.initial_soc,
-                                           b.charge_efficiency), spec.step_s)
+        res = simulate(
+            drive,
+            BatteryModel(b.load_w, b.capacity_wh, b.initial_soc, b.charge_efficiency),
+            spec.step_s,
+        )
         series["soc"] = res.soc
-        summary["battery"] = {"panel": spec.panels[0], "min_soc": res.min_soc,
-                              "minutes_at_empty": res.minutes_at_empty}
+        summary["battery"] = {
+            "panel": spec.panels[0],
+            "min_soc": res.min_soc,
+            "minutes_at_empty": res.minutes_at_empty,
+        }
     summary["impacted_satellites"] = [int(k + 1) for k in np.flatnonzero(eph.impact_index >= 0)]
-    windows = [{"satellite": w.satellite, "start_index": w.start_index,
-                "end_index": w.end_index,
-                "duration_s": (w.end_index - w.start_index + 1) * spec.step_s,
-                "max_elevation_deg": float(np.rad2deg(w.max_elevation_rad))}
-               for w in access.windows(geo.visible, geo.elevation_rad)]
+    windows = [
+        {
+            "satellite": w.satellite,
+            "start_index": w.start_index,
+            "end_index": w.end_index,
+            "duration_s": (w.end_index - w.start_index + 1) * spec.step_s,
+            "max_elevation_deg": float(np.rad2deg(w.max_elevation_rad)),
+        }
+        for w in access.windows(geo.visible, geo.elevation_rad)
+    ]
     for name, column in series.items():
         if column.dtype.kind == "f" and not np.all(np.isfinite(column)):
             raise ArithmeticError(f"non-finite values in {name}; refusing to store them")
     return AnalysisResult(summary, series, windows)
 
 
-def run_scenario(spec: ScenarioSpec, progress: ProgressCallback | None = None) -> tuple[
-        Ephemeris, AnalysisResult]:
-    """The whole pipeline in-process: propagate every satellite, then analyse."""
-    eph = propagate_batch(spec, list(range(spec.satellite_count)), progress=progress)
-    return eph, analyse(spec, eph)
+def run_scenario(
+    spec: ScenarioSpec,
+    progress: ProgressCallback | None = None,
+    cache: dict[str, tuple[np.ndarray, int]] | None = None,
+) -> tuple[Ephemeris, AnalysisResult]:
+    """The whole pipeline in-process: propagate every satellite, then analyse.
+
+    ``cache`` (propagation key → (states (N, 6), impact index)) lets several runs share
+    satellites, as the service's ephemeris cache does.
+    """
+    keys = propagation_keys(spec)
+    cache = {} if cache is None else cache
+    todo = sorted({keys.index(k) for k in keys if k not in cache})
+    if todo:
+        eph = propagate_batch(spec, todo, progress=progress)
+        for j, i in enumerate(todo):
+            cache[keys[i]] = (np.hstack([eph.r_km[j], eph.v_km_s[j]]), int(eph.impact_index[j]))
+    states = np.stack([cache[k][0] for k in keys])
+    full = Ephemeris(
+        grid_of(spec).t_tdb_s,
+        states[:, :, :3],
+        states[:, :, 3:],
+        np.array([cache[k][1] for k in keys], dtype=np.int64),
+    )
+    return full, analyse(spec, full)

@@ -16,7 +16,7 @@ from functools import cache
 from importlib.resources import files
 from pathlib import Path
 
-__all__ = ["DataFile", "data_file", "data_manifest"]
+__all__ = ["DATA_FILE_NAMES", "DataFile", "data_file", "data_manifest"]
 
 
 @dataclass(frozen=True)
@@ -38,6 +38,9 @@ _FILES = {
 }
 
 
+DATA_FILE_NAMES = tuple(sorted(_FILES))
+
+
 def data_file(name: str) -> DataFile:
     """Locate one of the packaged data files by name (see ``_FILES``)."""
     package, relative = _FILES[name]
@@ -49,7 +52,7 @@ def data_file(name: str) -> DataFile:
 
 def data_manifest() -> list[dict[str, str]]:
     """Name and SHA-256 of every data file, for the reproducibility record of a result."""
-    return [{"name": n, "sha256": data_file(n).sha256} for n in sorted(_FILES)]
+    return [{"name": n, "sha256": data_file(n).sha256} for n in DATA_FILE_NAMES]
 
 
 @cache

@@ -31,20 +31,30 @@ def _perifocal_to_frame(i: np.ndarray, raan: np.ndarray, argp: np.ndarray) -> np
     ci, si = np.cos(i), np.sin(i)
     co, so = np.cos(raan), np.sin(raan)
     cw, sw = np.cos(argp), np.sin(argp)
-    return np.stack([
-        np.stack([co * cw - so * sw * ci, -co * sw - so * cw * ci, so * si], -1),
-        np.stack([so * cw + co * sw * ci, -so * sw + co * cw * ci, -co * si], -1),
-        np.stack([sw * si, cw * si, ci], -1),
-    ], -2)
+    return np.stack(
+        [
+            np.stack([co * cw - so * sw * ci, -co * sw - so * cw * ci, so * si], -1),
+            np.stack([so * cw + co * sw * ci, -so * sw + co * cw * ci, -co * si], -1),
+            np.stack([sw * si, cw * si, ci], -1),
+        ],
+        -2,
+    )
 
 
 def cartesian_from_elements(
-    a_km: np.ndarray, e: np.ndarray, i_rad: np.ndarray, raan_rad: np.ndarray,
-    argp_rad: np.ndarray, ta_rad: np.ndarray, gm_km3_s2: float,
+    a_km: np.ndarray,
+    e: np.ndarray,
+    i_rad: np.ndarray,
+    raan_rad: np.ndarray,
+    argp_rad: np.ndarray,
+    ta_rad: np.ndarray,
+    gm_km3_s2: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Position (km) and velocity (km/s), shape (n, 3), of elliptic elements (e < 1)."""
-    a, e, i, raan, argp, ta = (np.atleast_1d(np.asarray(x, dtype=np.float64))
-                               for x in (a_km, e, i_rad, raan_rad, argp_rad, ta_rad))
+    a, e, i, raan, argp, ta = (
+        np.atleast_1d(np.asarray(x, dtype=np.float64))
+        for x in (a_km, e, i_rad, raan_rad, argp_rad, ta_rad)
+    )
     if np.any(e >= 1.0) or np.any(e < 0.0):
         raise ValueError("eccentricity must be within [0, 1)")
     p = a * (1.0 - e * e)
@@ -84,14 +94,17 @@ def elements_from_cartesian(r_km: np.ndarray, v_km_s: np.ndarray, gm_km3_s2: flo
     return Elements(float(a), e, i, raan, argp, ta)
 
 
-def kepler_propagate(r_km: np.ndarray, v_km_s: np.ndarray, dt_s: np.ndarray,
-                     gm_km3_s2: float) -> tuple[np.ndarray, np.ndarray]:
+def kepler_propagate(
+    r_km: np.ndarray, v_km_s: np.ndarray, dt_s: np.ndarray, gm_km3_s2: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Two-body states after ``dt_s`` (n,) from one elliptic state: Kepler's equation
     M = E − e sin E solved by Newton iteration to 1e-15 rad."""
     el = elements_from_cartesian(r_km, v_km_s, gm_km3_s2)
     n = np.sqrt(gm_km3_s2 / el.a_km**3)
     e = el.e
-    E0 = 2.0 * np.arctan2(np.sqrt(1 - e) * np.sin(el.ta_rad / 2), np.sqrt(1 + e) * np.cos(el.ta_rad / 2))
+    E0 = 2.0 * np.arctan2(
+        np.sqrt(1 - e) * np.sin(el.ta_rad / 2), np.sqrt(1 + e) * np.cos(el.ta_rad / 2)
+    )
     M = E0 - e * np.sin(E0) + n * np.asarray(dt_s, dtype=np.float64)
     E = M.copy()
     for _ in range(50):
@@ -101,5 +114,12 @@ def kepler_propagate(r_km: np.ndarray, v_km_s: np.ndarray, dt_s: np.ndarray,
             break
     ta = 2.0 * np.arctan2(np.sqrt(1 + e) * np.sin(E / 2), np.sqrt(1 - e) * np.cos(E / 2))
     ones = np.ones_like(ta)
-    return cartesian_from_elements(el.a_km * ones, e * ones, el.i_rad * ones, el.raan_rad * ones,
-                                   el.argp_rad * ones, ta, gm_km3_s2)
+    return cartesian_from_elements(
+        el.a_km * ones,
+        e * ones,
+        el.i_rad * ones,
+        el.raan_rad * ones,
+        el.argp_rad * ones,
+        ta,
+        gm_km3_s2,
+    )

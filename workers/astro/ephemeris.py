@@ -74,7 +74,9 @@ class EphemerisTable:
         return self.t0_tdb_s <= t_first_tdb_s and t_last_tdb_s <= t_end
 
 
-def build_table(t_first_tdb_s: float, t_last_tdb_s: float, step_s: float = 3600.0) -> EphemerisTable:
+def build_table(
+    t_first_tdb_s: float, t_last_tdb_s: float, step_s: float = 3600.0
+) -> EphemerisTable:
     """Tabulate Earth, Sun and lunar orientation over [t_first, t_last] with a one-knot margin."""
     from workers.astro.frames import pa_euler_angles  # frames imports this module's kernel
 
@@ -105,5 +107,9 @@ def hermite_eval(t0: float, step: float, table: np.ndarray, t: float, out: np.nd
     h01 = -2.0 * s3 + 3.0 * s2
     h11 = (s3 - s2) * step
     for i in range(3):
-        out[i] = (h00 * table[k, i] + h10 * table[k, 3 + i]
-                  + h01 * table[k + 1, i] + h11 * table[k + 1, 3 + i])
+        out[i] = (
+            h00 * table[k, i]
+            + h10 * table[k, 3 + i]
+            + h01 * table[k + 1, i]
+            + h11 * table[k + 1, 3 + i]
+        )

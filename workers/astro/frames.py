@@ -76,26 +76,40 @@ class Rotation:
 def _r1(a: np.ndarray) -> np.ndarray:
     c, s = np.cos(a), np.sin(a)
     one, zero = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([one, zero, zero], -1), np.stack([zero, c, s], -1),
-                     np.stack([zero, -s, c], -1)], -2)
+    return np.stack(
+        [np.stack([one, zero, zero], -1), np.stack([zero, c, s], -1), np.stack([zero, -s, c], -1)],
+        -2,
+    )
 
 
 def _r2(a: np.ndarray) -> np.ndarray:
     c, s = np.cos(a), np.sin(a)
     one, zero = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, zero, -s], -1), np.stack([zero, one, zero], -1),
-                     np.stack([s, zero, c], -1)], -2)
+    return np.stack(
+        [np.stack([c, zero, -s], -1), np.stack([zero, one, zero], -1), np.stack([s, zero, c], -1)],
+        -2,
+    )
 
 
 def _r3(a: np.ndarray) -> np.ndarray:
     c, s = np.cos(a), np.sin(a)
     one, zero = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, s, zero], -1), np.stack([-s, c, zero], -1),
-                     np.stack([zero, zero, one], -1)], -2)
+    return np.stack(
+        [np.stack([c, s, zero], -1), np.stack([-s, c, zero], -1), np.stack([zero, zero, one], -1)],
+        -2,
+    )
 
 
-_IAU_E_AT_J2000_DEG = {1: 125.045, 2: 250.089, 3: 260.008, 4: 176.625, 6: 311.589, 7: 134.963,
-                       10: 15.134, 13: 25.053}
+_IAU_E_AT_J2000_DEG = {
+    1: 125.045,
+    2: 250.089,
+    3: 260.008,
+    4: 176.625,
+    6: 311.589,
+    7: 134.963,
+    10: 15.134,
+    13: 25.053,
+}
 
 
 def iau_moon_pole_j2000_rad() -> tuple[float, float]:
@@ -108,12 +122,27 @@ def iau_moon_pole_j2000_rad() -> tuple[float, float]:
     with the E_k at d = 0 (Archinal et al. 2011, Celest. Mech. Dyn. Astr. 109, 101, Table 2).
     """
     E = {k: np.deg2rad(v) for k, v in _IAU_E_AT_J2000_DEG.items()}
-    ra_deg = (269.9949 - 3.8787 * np.sin(E[1]) - 0.1204 * np.sin(E[2]) + 0.0700 * np.sin(E[3])
-              - 0.0172 * np.sin(E[4]) + 0.0072 * np.sin(E[6]) - 0.0052 * np.sin(E[10])
-              + 0.0043 * np.sin(E[13]))
-    dec_deg = (66.5392 + 1.5419 * np.cos(E[1]) + 0.0239 * np.cos(E[2]) - 0.0278 * np.cos(E[3])
-               + 0.0068 * np.cos(E[4]) - 0.0029 * np.cos(E[6]) + 0.0009 * np.cos(E[7])
-               + 0.0008 * np.cos(E[10]) - 0.0009 * np.cos(E[13]))
+    ra_deg = (
+        269.9949
+        - 3.8787 * np.sin(E[1])
+        - 0.1204 * np.sin(E[2])
+        + 0.0700 * np.sin(E[3])
+        - 0.0172 * np.sin(E[4])
+        + 0.0072 * np.sin(E[6])
+        - 0.0052 * np.sin(E[10])
+        + 0.0043 * np.sin(E[13])
+    )
+    dec_deg = (
+        66.5392
+        + 1.5419 * np.cos(E[1])
+        + 0.0239 * np.cos(E[2])
+        - 0.0278 * np.cos(E[3])
+        + 0.0068 * np.cos(E[4])
+        - 0.0029 * np.cos(E[6])
+        + 0.0009 * np.cos(E[7])
+        + 0.0008 * np.cos(E[10])
+        - 0.0009 * np.cos(E[13])
+    )
     return float(np.deg2rad(ra_deg)), float(np.deg2rad(dec_deg))
 
 
@@ -171,8 +200,9 @@ def rotation_to_icrf(frame: Frame, t_tdb_s: np.ndarray | float) -> Rotation:
         return Rotation(frame, Frame.MOON_ICRF, np.eye(3))
     if frame is Frame.MOON_J2000_EQ:
         return Rotation(Frame.MOON_ICRF, frame, _j2000eq_from_icrf_matrix()).inverse()
-    pa_from_icrf = Rotation(Frame.MOON_ICRF, Frame.MOON_PA,
-                            pa_from_euler(pa_euler_angles(np.atleast_1d(t_tdb_s))[0]))
+    pa_from_icrf = Rotation(
+        Frame.MOON_ICRF, Frame.MOON_PA, pa_from_euler(pa_euler_angles(np.atleast_1d(t_tdb_s))[0])
+    )
     if frame is Frame.MOON_PA:
         return pa_from_icrf.inverse()
     return (me_from_pa() @ pa_from_icrf).inverse()

@@ -39,16 +39,18 @@ class GravityField:
         """The field to ``degree`` and ``order`` (order ≤ degree); raises beyond the file."""
         order = degree if order is None else order
         if not 0 <= degree <= self.max_degree:
-            raise ValueError(f"degree must be within [0, {self.max_degree}] for {self.name}, "
-                             f"got {degree}")
+            raise ValueError(
+                f"degree must be within [0, {self.max_degree}] for {self.name}, got {degree}"
+            )
         if not 0 <= order <= degree:
             raise ValueError(f"order must be within [0, degree={degree}], got {order}")
         c = self.c_nm[: degree + 1, : degree + 1].copy()
         s = self.s_nm[: degree + 1, : degree + 1].copy()
-        c[:, order + 1:] = 0.0
-        s[:, order + 1:] = 0.0
-        return GravityField(self.name, self.gm_km3_s2, self.ref_radius_km, c, s, degree,
-                            self.normalized, self.frame)
+        c[:, order + 1 :] = 0.0
+        s[:, order + 1 :] = 0.0
+        return GravityField(
+            self.name, self.gm_km3_s2, self.ref_radius_km, c, s, degree, self.normalized, self.frame
+        )
 
 
 def read_sha_field(path: Path, name: str, max_degree: int) -> GravityField:

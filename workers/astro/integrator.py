@@ -11,9 +11,10 @@ For r̈ = a(t, r) written as the first-order system (ṙ = v, v̇ = a), each ste
 8–13 for Runge–Kutta. The coefficients βⱼ = ∫ ℓⱼ(s) ds of the Lagrange basis on the nodes are
 exact rationals (``adams_coefficients``). The first k − 1 steps are started with classical RK4
 on ``startup_substeps`` sub-steps per step. The step divides the output step, so samples fall
-on steps and no interpolation is needed. PEC mode (no second evaluation) halves the cost; its
-accuracy is measured in ``benchmarks/propagation.py`` and the tests. A satellite whose radius falls below the impact
-radius is frozen at that step and reported as impacted; the others go on.
+on steps and no interpolation is needed. (PEC, without the second evaluation, would halve the
+cost, but it was measured unstable for k ≥ 8 at these steps, so it is not offered.) A satellite
+whose radius falls below the impact radius is frozen at that step and reported as impacted;
+the others go on.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def _poly_integral_0_1(nodes: list[int], j: int) -> Fraction:
     for i, node in enumerate(nodes):
         if i == j:
             continue
-        coeffs = [Fraction(0)] + coeffs  # multiply by s
+        coeffs = [Fraction(0), *coeffs]  # multiply by s
         for p in range(len(coeffs) - 1):
             coeffs[p] -= node * coeffs[p + 1]
         denom *= nodes[j] - node
@@ -52,8 +53,9 @@ def adams_coefficients(k: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, nogil=True)
-def _rk4_step(t: float, h: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray,
-              fm: tuple) -> None:
+def _rk4_step(
+    t: float, h: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray, fm: tuple
+) -> None:
     n = r.shape[0]
     a1 = np.empty((n, 3))
     a2 = np.empty((n, 3))
@@ -78,8 +80,14 @@ def _rk4_step(t: float, h: float, r: np.ndarray, v: np.ndarray, alive: np.ndarra
 
 
 @njit(cache=True, nogil=True)
-def _check_impacts(t: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray,
-                   impact_t: np.ndarray, impact_radius_km: float) -> None:
+def _check_impacts(
+    t: float,
+    r: np.ndarray,
+    v: np.ndarray,
+    alive: np.ndarray,
+    impact_t: np.ndarray,
+    impact_radius_km: float,
+) -> None:
     for k in range(r.shape[0]):
         if alive[k]:
             rr = np.sqrt(r[k, 0] ** 2 + r[k, 1] ** 2 + r[k, 2] ** 2)
@@ -91,10 +99,22 @@ def _check_impacts(t: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray,
 
 
 @njit(cache=True, nogil=True)
-def start_history(t0: float, h: float, k: int, substeps: int, r: np.ndarray, v: np.ndarray,
-                  alive: np.ndarray, impact_t: np.ndarray, impact_radius_km: float,
-                  fm: tuple, hist_v: np.ndarray, hist_a: np.ndarray,
-                  states_r: np.ndarray, states_v: np.ndarray) -> None:
+def start_history(
+    t0: float,
+    h: float,
+    k: int,
+    substeps: int,
+    r: np.ndarray,
+    v: np.ndarray,
+    alive: np.ndarray,
+    impact_t: np.ndarray,
+    impact_radius_km: float,
+    fm: tuple,
+    hist_v: np.ndarray,
+    hist_a: np.ndarray,
+    states_r: np.ndarray,
+    states_v: np.ndarray,
+) -> None:
     """Fill the derivative history at t0, t0+h, …, t0+(k−1)h by RK4 sub-steps.
 
     On return ``r``, ``v`` hold the state at t0 + (k−1)h; ``states_r/v[j]`` the state at t0+jh;
@@ -115,19 +135,29 @@ def start_history(t0: float, h: float, k: int, substeps: int, r: np.ndarray, v: 
 
 
 @njit(cache=True, nogil=True)
-def integrate_chunk(t: float, h: float, first_step: int, steps: int, every: int,
-                    r: np.ndarray, v: np.ndarray,
-                    hist_v: np.ndarray, hist_a: np.ndarray, beta_ab: np.ndarray,
-                    beta_am: np.ndarray, alive: np.ndarray, impact_t: np.ndarray,
-                    impact_radius_km: float, fm: tuple, out_r: np.ndarray,
-                    out_v: np.ndarray, reevaluate: bool) -> float:
+def integrate_chunk(
+    t: float,
+    h: float,
+    first_step: int,
+    steps: int,
+    every: int,
+    r: np.ndarray,
+    v: np.ndarray,
+    hist_v: np.ndarray,
+    hist_a: np.ndarray,
+    beta_ab: np.ndarray,
+    beta_am: np.ndarray,
+    alive: np.ndarray,
+    impact_t: np.ndarray,
+    impact_radius_km: float,
+    fm: tuple,
+    out_r: np.ndarray,
+    out_v: np.ndarray,
+) -> float:
     """Advance ``steps`` PECE steps from TDB ``t`` (global step ``first_step``); the state after
     global step g is written to ``out_*[g // every]`` when g is a multiple of ``every``.
 
-    With ``reevaluate`` False the step is PEC: the acceleration at the predicted state stands
-    in the history (one force evaluation a step); the velocity history is always the corrected
-    velocity, which costs nothing. ``r``, ``v``, ``hist_*`` and ``alive`` are updated in place;
-    returns the final time.
+    ``r``, ``v``, ``hist_*`` and ``alive`` are updated in place; returns the final time.
     """
     n = r.shape[0]
     k = beta_ab.shape[0]
@@ -159,10 +189,7 @@ def integrate_chunk(t: float, h: float, first_step: int, steps: int, every: int,
                 v[s, i] += h * dv
         t += h
         _check_impacts(t, r, v, alive, impact_t, impact_radius_km)
-        if reevaluate:
-            accelerations_kernel(t, r, alive, fm, a_new)
-        else:
-            a_new[:] = ap
+        accelerations_kernel(t, r, alive, fm, a_new)
         for j in range(k - 1, 0, -1):
             hist_v[j] = hist_v[j - 1]
             hist_a[j] = hist_a[j - 1]

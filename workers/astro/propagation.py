@@ -36,12 +36,11 @@ class PropagationCancelled(Exception):
 
 @dataclass(frozen=True)
 class IntegratorSettings:
-    """Adams–Bashforth–Moulton settings: points k, largest step (s), PECE or PEC, RK4 start-up
+    """Adams–Bashforth–Moulton PECE settings: points k, largest step (s), RK4 start-up
     sub-steps, threads and steps between progress reports."""
 
     order: int = 8  # at h = 15 s orders 8–14 err alike (0.33–0.5 m/day, degree 100): see benchmark
     max_step_s: float = 15.0
-    reevaluate: bool = True
     startup_substeps: int = 32
     threads: int = 2
     chunk_steps: int = 2160
@@ -86,8 +85,10 @@ def validate_states(states_km: np.ndarray, gm_km3_s2: float) -> None:
             raise ValueError(f"satellite {k + 1}: orbit is not elliptic (e = {el.e:.6g})")
         periapsis = el.a_km * (1.0 - el.e)
         if periapsis <= R_MOON_MEAN_KM:
-            raise ValueError(f"satellite {k + 1}: periapsis radius {periapsis:.3f} km is under "
-                             f"the lunar surface ({R_MOON_MEAN_KM} km)")
+            raise ValueError(
+                f"satellite {k + 1}: periapsis radius {periapsis:.3f} km is under "
+                f"the lunar surface ({R_MOON_MEAN_KM} km)"
+            )
 
 
 def propagate(
@@ -142,8 +143,22 @@ def propagate(
         hist_a = np.empty((k, idx.size, 3))
         start_k = min(k, total_steps + 1)
         sr, sv = np.empty((start_k, idx.size, 3)), np.empty((start_k, idx.size, 3))
-        start_history(t0, h, start_k, settings.startup_substeps, r, v, alive, hit,
-                      R_MOON_MEAN_KM, fm, hist_v[:start_k], hist_a[:start_k], sr, sv)
+        start_history(
+            t0,
+            h,
+            start_k,
+            settings.startup_substeps,
+            r,
+            v,
+            alive,
+            hit,
+            R_MOON_MEAN_KM,
+            fm,
+            hist_v[:start_k],
+            hist_a[:start_k],
+            sr,
+            sv,
+        )
         for j in range(0, start_k, every):
             out_r[j // every], out_v[j // every] = sr[j], sv[j]
         step = start_k - 1
@@ -151,8 +166,25 @@ def propagate(
             if stop.is_set():
                 return
             n = min(settings.chunk_steps, total_steps - step)
-            integrate_chunk(t0 + step * h, h, step, n, every, r, v, hist_v, hist_a, beta_ab,
-                            beta_am, alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, settings.reevaluate)
+            integrate_chunk(
+                t0 + step * h,
+                h,
+                step,
+                n,
+                every,
+                r,
+                v,
+                hist_v,
+                hist_a,
+                beta_ab,
+                beta_am,
+                alive,
+                hit,
+                R_MOON_MEAN_KM,
+                fm,
+                out_r,
+                out_v,
+            )
             step += n
             report(group, step)
         r_out[:, idx], v_out[:, idx] = out_r, out_v
@@ -171,7 +203,11 @@ def propagate(
     impact_index = np.full(n_sat, -1, dtype=np.int64)
     for s in np.flatnonzero(np.isfinite(impact_t)):
         impact_index[s] = int(np.searchsorted(t_samples, impact_t[s] - 1e-9))
-        r_out[impact_index[s]:, s] = r_out[max(impact_index[s] - 1, 0), s]
-        v_out[impact_index[s]:, s] = 0.0
-    return Ephemeris(t_samples, np.ascontiguousarray(r_out.transpose(1, 0, 2)),
-                     np.ascontiguousarray(v_out.transpose(1, 0, 2)), impact_index)
+        r_out[impact_index[s] :, s] = r_out[max(impact_index[s] - 1, 0), s]
+        v_out[impact_index[s] :, s] = 0.0
+    return Ephemeris(
+        t_samples,
+        np.ascontiguousarray(r_out.transpose(1, 0, 2)),
+        np.ascontiguousarray(v_out.transpose(1, 0, 2)),
+        impact_index,
+    )

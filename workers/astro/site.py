@@ -49,6 +49,5 @@ class Site:
         """The site and its axes at each instant, MOON_ICRF."""
         rot = rotation_to_icrf(Frame.MOON_ME, np.atleast_1d(t_tdb_s))
         axes = self.axes_me()
-        r, up, east, north = (rot.apply(np.broadcast_to(a, (rot.matrix.shape[0], 3)))
-                              for a in axes)
+        r, up, east, north = (rot.apply(np.broadcast_to(a, (rot.matrix.shape[0], 3))) for a in axes)
         return Topocentric(r, up, east, north)

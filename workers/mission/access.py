@@ -40,25 +40,37 @@ class Window:
     max_elevation_rad: float
 
 
-def terrain_horizon_rad(azimuth_rad: np.ndarray, table_az_rad: np.ndarray,
-                        table_el_rad: np.ndarray) -> np.ndarray:
+def terrain_horizon_rad(
+    azimuth_rad: np.ndarray, table_az_rad: np.ndarray, table_el_rad: np.ndarray
+) -> np.ndarray:
     """Horizon elevation at ``azimuth_rad`` from an azimuth→elevation table, linear and periodic
     in azimuth (the table need not be sorted; azimuths are taken modulo 2π)."""
     az = np.mod(np.asarray(table_az_rad, dtype=float), 2 * np.pi)
     order = np.argsort(az)
-    return np.interp(np.mod(azimuth_rad, 2 * np.pi), az[order],
-                     np.asarray(table_el_rad, dtype=float)[order], period=2 * np.pi)
+    return np.interp(
+        np.mod(azimuth_rad, 2 * np.pi),
+        az[order],
+        np.asarray(table_el_rad, dtype=float)[order],
+        period=2 * np.pi,
+    )
 
 
-def geometry(r_sat_km: np.ndarray, valid: np.ndarray, site: Topocentric, mask_rad: float,
-             horizon: tuple[np.ndarray, np.ndarray] | None = None) -> AccessGeometry:
+def geometry(
+    r_sat_km: np.ndarray,
+    valid: np.ndarray,
+    site: Topocentric,
+    mask_rad: float,
+    horizon: tuple[np.ndarray, np.ndarray] | None = None,
+) -> AccessGeometry:
     """Access geometry of (K, N, 3) satellite positions seen from ``site`` (N samples)."""
     d = r_sat_km - site.r_km[None, :, :]
     range_km = np.linalg.norm(d, axis=2)
     sin_el = np.einsum("knj,nj->kn", d, site.up) / range_km
     elevation = np.arcsin(np.clip(sin_el, -1.0, 1.0))
-    azimuth = np.mod(np.arctan2(np.einsum("knj,nj->kn", d, site.east),
-                                np.einsum("knj,nj->kn", d, site.north)), 2 * np.pi)
+    azimuth = np.mod(
+        np.arctan2(np.einsum("knj,nj->kn", d, site.east), np.einsum("knj,nj->kn", d, site.north)),
+        2 * np.pi,
+    )
     visible = (elevation >= mask_rad) & valid
     if horizon is not None:
         visible &= elevation >= terrain_horizon_rad(azimuth, *horizon)
@@ -71,8 +83,10 @@ def windows(visible: np.ndarray, elevation_rad: np.ndarray) -> list[Window]:
     for k in range(visible.shape[0]):
         padded = np.concatenate([[False], visible[k], [False]]).astype(np.int8)
         edges = np.diff(padded)
-        for start, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1),
-                               strict=True):
-            out.append(Window(k + 1, int(start), int(stop - 1),
-                              float(elevation_rad[k, start:stop].max())))
+        for start, stop in zip(
+            np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True
+        ):
+            out.append(
+                Window(k + 1, int(start), int(stop - 1), float(elevation_rad[k, start:stop].max()))
+            )
     return out

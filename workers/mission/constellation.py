@@ -16,8 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workers.astro.frames import Frame
-
 __all__ = ["ElementSet", "study_layout", "walker"]
 
 
@@ -25,7 +23,7 @@ __all__ = ["ElementSet", "study_layout", "walker"]
 class ElementSet:
     """Arrays of shape (K,): a (km), e, i, Ω, ω, ν (rad), and the plane index of each."""
 
-    frame: Frame
+    frame: str  # a workers.astro.frames.Frame name; kept a string so this stays numpy-only
     a_km: np.ndarray
     e: np.ndarray
     i_rad: np.ndarray
@@ -43,21 +41,45 @@ def _filled(count: int, value: float) -> np.ndarray:
     return np.full(count, float(value))
 
 
-def study_layout(count: int, ta_step_rad: float, raan_rad: list[float], frame: Frame,
-                 a_km: float, e: float, i_rad: float, argp_rad: float) -> ElementSet:
+def study_layout(
+    count: int,
+    ta_step_rad: float,
+    raan_rad: list[float],
+    frame: str,
+    a_km: float,
+    e: float,
+    i_rad: float,
+    argp_rad: float,
+) -> ElementSet:
     """The study's constellation: round-robin planes, true anomaly k·Δν (BRIEF.md §2)."""
     if count < 1 or not raan_rad:
         raise ValueError("a constellation needs at least one satellite and one plane")
     k = np.arange(count)
     plane = k % len(raan_rad)
-    return ElementSet(frame, _filled(count, a_km), _filled(count, e), _filled(count, i_rad),
-                      np.asarray(raan_rad, dtype=float)[plane], _filled(count, argp_rad),
-                      k * ta_step_rad, plane)
+    return ElementSet(
+        frame,
+        _filled(count, a_km),
+        _filled(count, e),
+        _filled(count, i_rad),
+        np.asarray(raan_rad, dtype=float)[plane],
+        _filled(count, argp_rad),
+        k * ta_step_rad,
+        plane,
+    )
 
 
-def walker(total: int, planes: int, phasing: int, frame: Frame, a_km: float, e: float,
-           i_rad: float, argp_rad: float, raan0_rad: float = 0.0,
-           pattern: str = "delta") -> ElementSet:
+def walker(
+    total: int,
+    planes: int,
+    phasing: int,
+    frame: str,
+    a_km: float,
+    e: float,
+    i_rad: float,
+    argp_rad: float,
+    raan0_rad: float = 0.0,
+    pattern: str = "delta",
+) -> ElementSet:
     """Walker delta (RAAN spread 360°) or star (180°) T/P/F, numbered plane by plane."""
     if planes < 1 or total % planes:
         raise ValueError(f"total ({total}) must be a positive multiple of planes ({planes})")
@@ -68,6 +90,13 @@ def walker(total: int, planes: int, phasing: int, frame: Frame, a_km: float, e: 
     p = np.repeat(np.arange(planes), per_plane)
     j = np.tile(np.arange(per_plane), planes)
     ta = j * 2 * np.pi / per_plane + p * 2 * np.pi * phasing / total
-    return ElementSet(frame, _filled(total, a_km), _filled(total, e), _filled(total, i_rad),
-                      raan0_rad + p * spread / planes, _filled(total, argp_rad),
-                      np.mod(ta, 2 * np.pi), p)
+    return ElementSet(
+        frame,
+        _filled(total, a_km),
+        _filled(total, e),
+        _filled(total, i_rad),
+        raan0_rad + p * spread / planes,
+        _filled(total, argp_rad),
+        np.mod(ta, 2 * np.pi),
+        p,
+    )

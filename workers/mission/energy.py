@@ -32,8 +32,14 @@ class BatteryResult:
 
 
 @njit(cache=True)
-def _simulate(power_w: np.ndarray, load_w: float, capacity_wh: float, energy_wh: float,
-              eta: float, dt_h: float) -> np.ndarray:
+def _simulate(
+    power_w: np.ndarray,
+    load_w: float,
+    capacity_wh: float,
+    energy_wh: float,
+    eta: float,
+    dt_h: float,
+) -> np.ndarray:
     out = np.empty(power_w.size)
     for n in range(power_w.size):
         out[n] = energy_wh / capacity_wh
@@ -46,8 +52,13 @@ def _simulate(power_w: np.ndarray, load_w: float, capacity_wh: float, energy_wh:
 
 def simulate(power_w: np.ndarray, model: BatteryModel, step_s: float) -> BatteryResult:
     """State of charge (0…1) at each sample (before that sample's power flows)."""
-    soc = _simulate(np.ascontiguousarray(power_w, dtype=np.float64), model.load_w,
-                    model.capacity_wh, model.initial_soc * model.capacity_wh,
-                    model.charge_efficiency, step_s / 3600.0)
+    soc = _simulate(
+        np.ascontiguousarray(power_w, dtype=np.float64),
+        model.load_w,
+        model.capacity_wh,
+        model.initial_soc * model.capacity_wh,
+        model.charge_efficiency,
+        step_s / 3600.0,
+    )
     empty = soc <= 1e-12
     return BatteryResult(soc, float(soc.min()), float(np.count_nonzero(empty) * step_s / 60.0))

@@ -53,8 +53,9 @@ def beam_radius_m(range_m: np.ndarray, waist_m: float, wavelength_m: float) -> n
     return waist_m * np.sqrt(1.0 + (z * wavelength_m / (np.pi * waist_m**2)) ** 2)
 
 
-def capture_fraction(beam_m: np.ndarray, radius_m: float, incidence_rad: np.ndarray,
-                     model: str) -> np.ndarray:
+def capture_fraction(
+    beam_m: np.ndarray, radius_m: float, incidence_rad: np.ndarray, model: str
+) -> np.ndarray:
     """Fraction of the transmitted optical power landing on the disc, for a panel ``model``:
     ``tracking`` (ψ ignored), ``cosine`` or ``projected`` (see module docstring)."""
     w = np.asarray(beam_m, dtype=float)
@@ -72,13 +73,19 @@ def capture_fraction(beam_m: np.ndarray, radius_m: float, incidence_rad: np.ndar
     raise ValueError(f"unknown panel model {model!r}")
 
 
-def harvested_power_w(range_m: np.ndarray, incidence_rad: np.ndarray, link: LinkParameters,
-                      model: str) -> np.ndarray:
+def harvested_power_w(
+    range_m: np.ndarray, incidence_rad: np.ndarray, link: LinkParameters, model: str
+) -> np.ndarray:
     """Harvested electrical power P_H (W) at ranges (m) and incidence angles (rad)."""
     z = np.asarray(range_m, dtype=float)
     w = beam_radius_m(z, link.waist_m, link.wavelength_m)
     if link.pointing_jitter_rad > 0.0:
         w = np.sqrt(w**2 + 4.0 * (link.pointing_jitter_rad * z) ** 2)
     fraction = capture_fraction(w, link.receiver_diameter_m / 2.0, incidence_rad, model)
-    return (link.laser_efficiency * link.transmit_power_w * fraction
-            * link.misalignment_factor * link.cell_efficiency)
+    return (
+        link.laser_efficiency
+        * link.transmit_power_w
+        * fraction
+        * link.misalignment_factor
+        * link.cell_efficiency
+    )

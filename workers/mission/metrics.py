@@ -32,8 +32,9 @@ def access_summary(linked: np.ndarray, step_s: float) -> dict[str, float | int]:
     }
 
 
-def panel_summary(power_w: np.ndarray, linked: np.ndarray, transmit_power_w: float,
-                  step_s: float) -> dict[str, float]:
+def panel_summary(
+    power_w: np.ndarray, linked: np.ndarray, transmit_power_w: float, step_s: float
+) -> dict[str, float]:
     """Mean harvested power and efficiency, min/max efficiency while linked, energy (Wh)."""
     efficiency = power_w / transmit_power_w
     on = efficiency[linked]

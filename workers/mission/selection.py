@@ -40,13 +40,18 @@ def _select_kernel(score: np.ndarray, visible: np.ndarray, dwell_samples: float)
     return out
 
 
-def select(score: np.ndarray, visible: np.ndarray, step_s: float, min_dwell_s: float = 0.0) -> np.ndarray:
+def select(
+    score: np.ndarray, visible: np.ndarray, step_s: float, min_dwell_s: float = 0.0
+) -> np.ndarray:
     """Selected satellite (1-based, 0 = none) per sample from a (K, N) score (higher is better:
     −range for ``min_range``, power for ``max_power``) and visibility."""
     if score.shape != visible.shape:
         raise ValueError("score and visible must have the same shape")
-    return _select_kernel(np.ascontiguousarray(score, dtype=np.float64),
-                          np.ascontiguousarray(visible), float(min_dwell_s) / float(step_s))
+    return _select_kernel(
+        np.ascontiguousarray(score, dtype=np.float64),
+        np.ascontiguousarray(visible),
+        float(min_dwell_s) / float(step_s),
+    )
 
 
 def count_handovers(selected: np.ndarray) -> int:

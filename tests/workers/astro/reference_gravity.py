@@ -28,7 +28,9 @@ def legendre_normalised(n_max: int, sin_phi: float) -> np.ndarray:
             a = np.sqrt((2 * n + 1) * (2 * n - 1) / ((n - m) * (n + m)))
             b = 0.0
             if n - m >= 2:
-                b = np.sqrt((2 * n + 1) * (n + m - 1) * (n - m - 1) / ((2 * n - 3) * (n + m) * (n - m)))
+                b = np.sqrt(
+                    (2 * n + 1) * (n + m - 1) * (n - m - 1) / ((2 * n - 3) * (n + m) * (n - m))
+                )
             p[n, m] = a * sin_phi * p[n - 1, m] - (b * p[n - 2, m] if n >= 2 else 0.0)
     return p
 
@@ -41,11 +43,15 @@ def potential(r_pa_km: np.ndarray, gm: float, ref_r: float, c: np.ndarray, s: np
     p = legendre_normalised(n_max, z / r)
     n = np.arange(n_max + 1)[:, None]
     m = np.arange(n_max + 1)[None, :]
-    terms = (ref_r / r) ** n * p[: n_max + 1, : n_max + 1] * (c * np.cos(m * lam) + s * np.sin(m * lam))
+    terms = (
+        (ref_r / r) ** n * p[: n_max + 1, : n_max + 1] * (c * np.cos(m * lam) + s * np.sin(m * lam))
+    )
     return gm / r * float(np.sum(np.where(m <= n, terms, 0.0)))
 
 
-def acceleration(r_pa_km: np.ndarray, gm: float, ref_r: float, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+def acceleration(
+    r_pa_km: np.ndarray, gm: float, ref_r: float, c: np.ndarray, s: np.ndarray
+) -> np.ndarray:
     x, y, z = r_pa_km
     r = np.sqrt(x * x + y * y + z * z)
     sphi, cphi = z / r, np.sqrt(x * x + y * y) / r

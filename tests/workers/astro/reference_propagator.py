@@ -20,8 +20,9 @@ def _third(r: np.ndarray, body: np.ndarray, gm: float) -> np.ndarray:
     return gm * (d / np.linalg.norm(d) ** 3 - body / np.linalg.norm(body) ** 3)
 
 
-def reference_states(state: np.ndarray, t0_tdb_s: float, offsets_s: np.ndarray,
-                     model: ForceModel) -> np.ndarray:
+def reference_states(
+    state: np.ndarray, t0_tdb_s: float, offsets_s: np.ndarray, model: ForceModel
+) -> np.ndarray:
     """Positions (km) at ``offsets_s`` after ``t0_tdb_s`` of one MOON_ICRF state."""
     field = load_field(model.gravity_field, model.degree, model.order)
     sc = model.spacecraft
@@ -30,8 +31,9 @@ def reference_states(state: np.ndarray, t0_tdb_s: float, offsets_s: np.ndarray,
         tt = np.array([t0_tdb_s + t])
         icrf_from_pa = rotation_to_icrf(Frame.MOON_PA, tt).matrix[0]
         r = y[:3]
-        a = icrf_from_pa @ ref.acceleration(icrf_from_pa.T @ r, field.gm_km3_s2,
-                                            field.ref_radius_km, field.c_nm, field.s_nm)
+        a = icrf_from_pa @ ref.acceleration(
+            icrf_from_pa.T @ r, field.gm_km3_s2, field.ref_radius_km, field.c_nm, field.s_nm
+        )
         earth = moon_to_earth_km(tt)[0][0]
         sun = moon_to_sun_km(tt)[0][0]
         if "earth" in model.third_bodies:
@@ -42,6 +44,13 @@ def reference_states(state: np.ndarray, t0_tdb_s: float, offsets_s: np.ndarray,
             a = a + srp.acceleration_km_s2(r[None], sun, earth, sc.cr, sc.area_m2, sc.mass_kg)[0]
         return np.concatenate([y[3:], a])
 
-    sol = solve_ivp(rhs, (0.0, float(offsets_s[-1])), state, method="DOP853", rtol=1e-13,
-                    atol=1e-12, t_eval=offsets_s)
+    sol = solve_ivp(
+        rhs,
+        (0.0, float(offsets_s[-1])),
+        state,
+        method="DOP853",
+        rtol=1e-13,
+        atol=1e-12,
+        t_eval=offsets_s,
+    )
     return sol.y[:3].T

@@ -30,7 +30,9 @@ def test_earth_vector_against_naif_kernel_example():
     # moon_de440_220930.tf prints Earth from Moon at 2022 SEP 30 TDB (ET 717768000) in MOON_PA:
     # (373997.028, -23558.987, 10284.057) km; |r| must match whatever the frame.
     earth, _ = moon_to_earth_km(np.array([717768000.0]))
-    assert abs(np.linalg.norm(earth) - np.linalg.norm([373997.028, -23558.987, 10284.057])) < 0.01 * KM
+    assert (
+        abs(np.linalg.norm(earth) - np.linalg.norm([373997.028, -23558.987, 10284.057])) < 0.01 * KM
+    )
 
 
 def test_hermite_table_against_direct_read():

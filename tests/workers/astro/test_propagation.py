@@ -1,7 +1,11 @@
 import numpy as np
 import pytest
 
-from workers.astro.elements import cartesian_from_elements, elements_from_cartesian, kepler_propagate
+from workers.astro.elements import (
+    cartesian_from_elements,
+    elements_from_cartesian,
+    kepler_propagate,
+)
 from workers.astro.forces.model import ForceModel
 from workers.astro.frames import Frame, rotation_to_icrf
 from workers.astro.gravity_field import load_field
@@ -75,11 +79,14 @@ def test_full_model_degree_100_against_dop853_reference_one_day():
     assert np.linalg.norm(eph.r_km[0] - ref, axis=1).max() < 1.0 * M_KM
 
 
-@pytest.mark.parametrize(("state", "message"), [
-    (np.array([[1837.4, 0, 0, 0, 5.0, 0]]), "not elliptic"),
-    (np.array([[1837.4, 0, 0, 0, 0.3, 0]]), "under the lunar surface"),
-    (np.array([[np.nan, 0, 0, 0, 1.6, 0]]), "NaN"),
-])
+@pytest.mark.parametrize(
+    ("state", "message"),
+    [
+        (np.array([[1837.4, 0, 0, 0, 5.0, 0]]), "not elliptic"),
+        (np.array([[1837.4, 0, 0, 0, 0.3, 0]]), "under the lunar surface"),
+        (np.array([[np.nan, 0, 0, 0, 1.6, 0]]), "NaN"),
+    ],
+)
 def test_bad_initial_states_are_refused(state, message):
     with pytest.raises(ValueError, match=message):
         propagate(state, SampleGrid(EPOCH, 60.0, 10), TWO_BODY)
@@ -96,12 +103,13 @@ def test_impacting_satellite_is_reported_and_others_go_on():
     # half an orbit (~57 min) after starting at apoapsis.
     rp, ra = 1737.8, 1900.0
     r_ok, v_ok = cartesian_from_elements(1837.4, 0.0, np.pi / 2, 0.0, 0.0, 0.0, GM)
-    r_in, v_in = cartesian_from_elements((rp + ra) / 2, (ra - rp) / (ra + rp), np.pi / 2,
-                                         0.4 * np.pi, 0.0, np.pi, GM)
+    r_in, v_in = cartesian_from_elements(
+        (rp + ra) / 2, (ra - rp) / (ra + rp), np.pi / 2, 0.4 * np.pi, 0.0, np.pi, GM
+    )
     states = np.vstack([np.hstack([r_ok, v_ok]), np.hstack([r_in, v_in])])
     grid = SampleGrid(EPOCH, 60.0, 200)
     eph = propagate(states, grid, ForceModel(degree=60, order=60, third_bodies=(), srp=False))
     assert np.all(np.isfinite(eph.r_km)) and np.all(np.isfinite(eph.v_km_s))
     assert eph.impact_index[0] == -1 and eph.valid[0].all()
     assert 50 <= eph.impact_index[1] <= 65
-    assert not eph.valid[1, eph.impact_index[1]:].any()
+    assert not eph.valid[1, eph.impact_index[1] :].any()

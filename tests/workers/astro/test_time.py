@@ -2,7 +2,13 @@ from datetime import UTC, datetime
 
 import pytest
 
-from workers.astro.time import SampleGrid, parse_utc, tai_minus_utc_s, tdb_s_from_utc, utc_from_tdb_s
+from workers.astro.time import (
+    SampleGrid,
+    parse_utc,
+    tai_minus_utc_s,
+    tdb_s_from_utc,
+    utc_from_tdb_s,
+)
 
 US_S = 1e-6
 
@@ -21,7 +27,9 @@ def test_leap_seconds_against_bulletin_c():
 
 def test_2025_epoch_against_spice_str2et():
     # 9131.5 d from J2000 to 2025-01-01T00:00 plus TT − UTC = 37 s + 32.184 s (TDB − TT ≈ −0.1 ms)
-    assert tdb_s_from_utc(parse_utc("2025-01-01T00:00:00Z")) == pytest.approx(788961669.184, abs=2e-3)
+    assert tdb_s_from_utc(parse_utc("2025-01-01T00:00:00Z")) == pytest.approx(
+        788961669.184, abs=2e-3
+    )
 
 
 def test_round_trip_utc_tdb():
@@ -37,5 +45,8 @@ def test_naive_time_is_refused():
 
 def test_grid_iso_strings():
     grid = SampleGrid(parse_utc("2025-01-01T00:00:00Z"), 60.0, 3)
-    assert grid.utc_iso() == ["2025-01-01T00:00:00.000Z", "2025-01-01T00:01:00.000Z",
-                              "2025-01-01T00:02:00.000Z"]
+    assert grid.utc_iso() == [
+        "2025-01-01T00:00:00.000Z",
+        "2025-01-01T00:01:00.000Z",
+        "2025-01-01T00:02:00.000Z",
+    ]

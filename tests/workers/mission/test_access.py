@@ -10,8 +10,12 @@ DEG = np.pi / 180
 
 def _site_at_origin_pole(n: int) -> Topocentric:
     up = np.tile([0.0, 0.0, -1.0], (n, 1))
-    return Topocentric(np.tile([0.0, 0.0, -R_MOON_MEAN_KM], (n, 1)), up,
-                       np.tile([0.0, 1.0, 0.0], (n, 1)), np.tile([1.0, 0.0, 0.0], (n, 1)))
+    return Topocentric(
+        np.tile([0.0, 0.0, -R_MOON_MEAN_KM], (n, 1)),
+        up,
+        np.tile([0.0, 1.0, 0.0], (n, 1)),
+        np.tile([1.0, 0.0, 0.0], (n, 1)),
+    )
 
 
 def test_overhead_visible_and_below_horizon_not():

@@ -1,15 +1,22 @@
 import numpy as np
 import pytest
 
-from workers.astro.frames import Frame
 from workers.mission.constellation import study_layout, walker
 
 RAD = np.pi / 180
 
 
 def _study(count, planes):
-    return study_layout(count, 360 / count * RAD, [p * RAD for p in planes], Frame.MOON_J2000_EQ,
-                        1837.4, 0.0, 90 * RAD, 0.0)
+    return study_layout(
+        count,
+        360 / count * RAD,
+        [p * RAD for p in planes],
+        "MOON_J2000_EQ",
+        1837.4,
+        0.0,
+        90 * RAD,
+        0.0,
+    )
 
 
 def test_numbering_against_brief_examples():
@@ -22,6 +29,6 @@ def test_numbering_against_brief_examples():
 
 
 def test_walker_delta_phasing():
-    w = walker(6, 3, 1, Frame.MOON_J2000_EQ, 1837.4, 0.0, 1.0, 0.0)
+    w = walker(6, 3, 1, "MOON_J2000_EQ", 1837.4, 0.0, 1.0, 0.0)
     assert np.degrees(w.raan_rad).round(6).tolist() == [0, 0, 120, 120, 240, 240]
     assert np.degrees(w.ta_rad).round(6).tolist() == [0, 180, 60, 240, 120, 300]

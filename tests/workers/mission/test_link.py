@@ -16,9 +16,17 @@ def test_tracking_power_against_brief_sanity_figure():
 
 def test_capture_fraction_against_numerical_2d_integral():
     w, a = 1.3, 1.0
-    numeric, _ = dblquad(lambda r, t: 2 / (np.pi * w**2) * np.exp(-2 * r**2 / w**2) * r,
-                         0, 2 * np.pi, 0, a, epsabs=1e-12)
-    assert capture_fraction(np.array([w]), a, np.array([0.0]), "tracking")[0] == pytest.approx(numeric, rel=1e-9)
+    numeric, _ = dblquad(
+        lambda r, t: 2 / (np.pi * w**2) * np.exp(-2 * r**2 / w**2) * r,
+        0,
+        2 * np.pi,
+        0,
+        a,
+        epsabs=1e-12,
+    )
+    assert capture_fraction(np.array([w]), a, np.array([0.0]), "tracking")[0] == pytest.approx(
+        numeric, rel=1e-9
+    )
 
 
 def test_projected_equals_cosine_at_normal_incidence_and_differs_at_60_deg():
@@ -33,16 +41,26 @@ def test_projected_equals_cosine_at_normal_incidence_and_differs_at_60_deg():
 def test_projected_against_numerical_integral_over_tilted_disc():
     w, a, psi = 1.2, 1.0, np.radians(50.0)
     b = a * np.cos(psi)
-    numeric, _ = dblquad(lambda y, x: 2 / (np.pi * w**2) * np.exp(-2 * (x * x + y * y) / w**2),
-                         -a, a, lambda x: -b * np.sqrt(1 - (x / a) ** 2),
-                         lambda x: b * np.sqrt(1 - (x / a) ** 2), epsabs=1e-12)
-    assert capture_fraction(np.array([w]), a, np.array([psi]), "projected")[0] == pytest.approx(numeric, rel=1e-8)
+    numeric, _ = dblquad(
+        lambda y, x: 2 / (np.pi * w**2) * np.exp(-2 * (x * x + y * y) / w**2),
+        -a,
+        a,
+        lambda x: -b * np.sqrt(1 - (x / a) ** 2),
+        lambda x: b * np.sqrt(1 - (x / a) ** 2),
+        epsabs=1e-12,
+    )
+    assert capture_fraction(np.array([w]), a, np.array([psi]), "projected")[0] == pytest.approx(
+        numeric, rel=1e-8
+    )
 
 
 def test_jitter_loss_vanishes_as_sigma_goes_to_zero():
     z = np.array([300e3])
     base = harvested_power_w(z, np.zeros(1), LINK, "tracking")[0]
-    losses = [base - harvested_power_w(z, np.zeros(1), LinkParameters(pointing_jitter_rad=s),
-                                       "tracking")[0] for s in (1e-6, 1e-7, 1e-8)]
+    losses = [
+        base
+        - harvested_power_w(z, np.zeros(1), LinkParameters(pointing_jitter_rad=s), "tracking")[0]
+        for s in (1e-6, 1e-7, 1e-8)
+    ]
     assert losses[0] > losses[1] > losses[2] >= 0
     assert losses[2] < 0.02 * losses[1]  # the loss falls as σ²

@@ -25,8 +25,9 @@ __all__ = ["acceleration_km_s2", "albedo_kernel"]
 
 
 @njit(cache=True, nogil=True)
-def albedo_kernel(r_km: np.ndarray, r_sun_km: np.ndarray, cr_area_over_mass_m2_kg: float,
-                  out: np.ndarray) -> None:
+def albedo_kernel(
+    r_km: np.ndarray, r_sun_km: np.ndarray, cr_area_over_mass_m2_kg: float, out: np.ndarray
+) -> None:
     """Add the albedo + IR acceleration (km/s²) of one Moon-centred position to ``out``."""
     r = np.sqrt(r_km[0] ** 2 + r_km[1] ** 2 + r_km[2] ** 2)
     d_sun = np.sqrt(r_sun_km[0] ** 2 + r_sun_km[1] ** 2 + r_sun_km[2] ** 2)
@@ -40,8 +41,9 @@ def albedo_kernel(r_km: np.ndarray, r_sun_km: np.ndarray, cr_area_over_mass_m2_k
     out[2] += k * r_km[2]
 
 
-def acceleration_km_s2(r_km: np.ndarray, r_sun_km: np.ndarray, cr: float, area_m2: float,
-                       mass_kg: float) -> np.ndarray:
+def acceleration_km_s2(
+    r_km: np.ndarray, r_sun_km: np.ndarray, cr: float, area_m2: float, mass_kg: float
+) -> np.ndarray:
     """Albedo + IR acceleration (km/s²) at (n, 3) Moon-centred positions."""
     r = np.atleast_2d(np.asarray(r_km, dtype=np.float64))
     sun = np.broadcast_to(np.asarray(r_sun_km, dtype=np.float64), r.shape)

@@ -46,9 +46,15 @@ class HarmonicsModel:
     @classmethod
     def from_field(cls, field: GravityField) -> HarmonicsModel:
         n_max = field.max_degree
-        return cls(field.gm_km3_s2, field.ref_radius_km, n_max,
-                   np.ascontiguousarray(field.c_nm), np.ascontiguousarray(field.s_nm),
-                   _recursion_factors(n_max + 1), _acceleration_factors(n_max))
+        return cls(
+            field.gm_km3_s2,
+            field.ref_radius_km,
+            n_max,
+            np.ascontiguousarray(field.c_nm),
+            np.ascontiguousarray(field.s_nm),
+            _recursion_factors(n_max + 1),
+            _acceleration_factors(n_max),
+        )
 
 
 def _recursion_factors(n_max: int) -> np.ndarray:
@@ -57,8 +63,9 @@ def _recursion_factors(n_max: int) -> np.ndarray:
         for m in range(n):
             out[n, m, 0] = np.sqrt((2 * n + 1) * (2 * n - 1) / ((n - m) * (n + m)))
             if n - m >= 2:
-                out[n, m, 1] = np.sqrt((2 * n + 1) * (n + m - 1) * (n - m - 1)
-                                       / ((2 * n - 3) * (n + m) * (n - m)))
+                out[n, m, 1] = np.sqrt(
+                    (2 * n + 1) * (n + m - 1) * (n - m - 1) / ((2 * n - 3) * (n + m) * (n - m))
+                )
     return out
 
 
@@ -77,9 +84,19 @@ def _acceleration_factors(n_max: int) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def harmonics_kernel(r_pa_km: np.ndarray, gm: float, ref_r: float, degree: int,
-                     c_nm: np.ndarray, s_nm: np.ndarray, rec: np.ndarray, acc: np.ndarray,
-                     v: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
+def harmonics_kernel(
+    r_pa_km: np.ndarray,
+    gm: float,
+    ref_r: float,
+    degree: int,
+    c_nm: np.ndarray,
+    s_nm: np.ndarray,
+    rec: np.ndarray,
+    acc: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Acceleration (km/s², MOON_PA) of one body-fixed position: point mass + n = 2..degree.
 
     ``v`` and ``w`` are scratch arrays of at least (degree+2, degree+2).
@@ -141,9 +158,19 @@ def harmonics_kernel(r_pa_km: np.ndarray, gm: float, ref_r: float, degree: int,
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def _column(m: int, top: int, xt: np.ndarray, yt: np.ndarray, zt: np.ndarray, rho2: np.ndarray,
-            rec: np.ndarray, v_prev: np.ndarray, w_prev: np.ndarray, v: np.ndarray,
-            w: np.ndarray) -> None:
+def _column(
+    m: int,
+    top: int,
+    xt: np.ndarray,
+    yt: np.ndarray,
+    zt: np.ndarray,
+    rho2: np.ndarray,
+    rec: np.ndarray,
+    v_prev: np.ndarray,
+    w_prev: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+) -> None:
     """Column m of V̄, W̄ (rows n = m..top) for every satellite, from column m−1's diagonal."""
     ns = xt.shape[0]
     if m > 0:
@@ -169,9 +196,17 @@ def _column(m: int, top: int, xt: np.ndarray, yt: np.ndarray, zt: np.ndarray, rh
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def harmonics_batch_kernel(r_pa_km: np.ndarray, gm: float, ref_r: float, degree: int,
-                           c_nm: np.ndarray, s_nm: np.ndarray, rec: np.ndarray,
-                           acc: np.ndarray, out: np.ndarray) -> None:
+def harmonics_batch_kernel(
+    r_pa_km: np.ndarray,
+    gm: float,
+    ref_r: float,
+    degree: int,
+    c_nm: np.ndarray,
+    s_nm: np.ndarray,
+    rec: np.ndarray,
+    acc: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """:func:`harmonics_kernel` for (n, 3) positions at once, satellites innermost (SIMD).
 
     Works column by column (fixed m), keeping only columns m − 1, m and m + 1 of V̄ and W̄.
@@ -223,15 +258,20 @@ def harmonics_batch_kernel(r_pa_km: np.ndarray, gm: float, ref_r: float, degree:
                     az[s] -= k3 * c * v0[n + 1, s]
             else:
                 for s in range(ns):
-                    ax[s] += 0.5 * (-k1 * (c * vp[n + 1, s] + sn * wp[n + 1, s])
-                                    + k2 * (c * vm[n + 1, s] + sn * wm[n + 1, s]))
-                    ay[s] += 0.5 * (-k1 * (c * wp[n + 1, s] - sn * vp[n + 1, s])
-                                    - k2 * (c * wm[n + 1, s] - sn * vm[n + 1, s]))
+                    ax[s] += 0.5 * (
+                        -k1 * (c * vp[n + 1, s] + sn * wp[n + 1, s])
+                        + k2 * (c * vm[n + 1, s] + sn * wm[n + 1, s])
+                    )
+                    ay[s] += 0.5 * (
+                        -k1 * (c * wp[n + 1, s] - sn * vp[n + 1, s])
+                        - k2 * (c * wm[n + 1, s] - sn * vm[n + 1, s])
+                    )
                     az[s] -= k3 * (c * v0[n + 1, s] + sn * w0[n + 1, s])
         if m + 2 <= top:
             lo, mid, hi = mid, hi, lo
-            _column(m + 2, top, xt, yt, zt, rho2, rec, cols_v[mid], cols_w[mid], cols_v[hi],
-                    cols_w[hi])
+            _column(
+                m + 2, top, xt, yt, zt, rho2, rec, cols_v[mid], cols_w[mid], cols_v[hi], cols_w[hi]
+            )
     g = gm / (ref_r * ref_r)
     for s in range(ns):
         out[s, 0] += g * ax[s]
@@ -248,6 +288,17 @@ def acceleration_km_s2(model: HarmonicsModel, r_pa_km: np.ndarray) -> np.ndarray
     v, w = np.zeros((size, size)), np.zeros((size, size))
     out = np.empty_like(r)
     for k in range(r.shape[0]):
-        harmonics_kernel(r[k], model.gm_km3_s2, model.ref_radius_km, model.degree, model.c_nm,
-                         model.s_nm, model.rec, model.acc, v, w, out[k])
+        harmonics_kernel(
+            r[k],
+            model.gm_km3_s2,
+            model.ref_radius_km,
+            model.degree,
+            model.c_nm,
+            model.s_nm,
+            model.rec,
+            model.acc,
+            v,
+            w,
+            out[k],
+        )
     return out

@@ -71,19 +71,54 @@ class ForceModel:
 def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
     """The plain-array tuple the compiled kernels take (see ``_accelerations``)."""
     harm = HarmonicsModel.from_field(load_field(model.gravity_field, model.degree, model.order))
-    flags = np.array([int("earth" in model.third_bodies), int("sun" in model.third_bodies),
-                      int(model.srp), int(model.albedo)], dtype=np.int64)
-    return (harm.gm_km3_s2, harm.ref_radius_km, harm.degree, harm.c_nm, harm.s_nm, harm.rec,
-            harm.acc, table.t0_tdb_s, table.step_s, table.earth, table.sun, table.pa_angles,
-            flags, model.spacecraft.cr_area_over_mass_m2_kg)
+    flags = np.array(
+        [
+            int("earth" in model.third_bodies),
+            int("sun" in model.third_bodies),
+            int(model.srp),
+            int(model.albedo),
+        ],
+        dtype=np.int64,
+    )
+    return (
+        harm.gm_km3_s2,
+        harm.ref_radius_km,
+        harm.degree,
+        harm.c_nm,
+        harm.s_nm,
+        harm.rec,
+        harm.acc,
+        table.t0_tdb_s,
+        table.step_s,
+        table.earth,
+        table.sun,
+        table.pa_angles,
+        flags,
+        model.spacecraft.cr_area_over_mass_m2_kg,
+    )
 
 
 @njit(cache=True, nogil=True)
-def accelerations_kernel(t: float, r: np.ndarray, alive: np.ndarray, fm: tuple,
-                         out: np.ndarray) -> None:
+def accelerations_kernel(
+    t: float, r: np.ndarray, alive: np.ndarray, fm: tuple, out: np.ndarray
+) -> None:
     """Total acceleration (km/s², MOON_ICRF) at TDB ``t`` for (n, 3) positions ``r``."""
-    (gm, ref_r, degree, c_nm, s_nm, rec, acc, t0, step, earth_tab, sun_tab, ang_tab,
-     flags, cram) = fm
+    (
+        gm,
+        ref_r,
+        degree,
+        c_nm,
+        s_nm,
+        rec,
+        acc,
+        t0,
+        step,
+        earth_tab,
+        sun_tab,
+        ang_tab,
+        flags,
+        cram,
+    ) = fm
     r_earth = np.empty(3)
     r_sun = np.empty(3)
     ang = np.empty(3)

@@ -17,8 +17,13 @@ __all__ = ["sunlit_fraction", "sunlit_fraction_kernel"]
 
 
 @njit(cache=True, nogil=True)
-def sunlit_fraction_kernel(r_km: np.ndarray, r_sun_km: np.ndarray, r_body_km: np.ndarray,
-                           body_radius_km: float, sun_radius_km: float) -> float:
+def sunlit_fraction_kernel(
+    r_km: np.ndarray,
+    r_sun_km: np.ndarray,
+    r_body_km: np.ndarray,
+    body_radius_km: float,
+    sun_radius_km: float,
+) -> float:
     """ν for one satellite at ``r_km``, Sun at ``r_sun_km``, occulting body at ``r_body_km``
     (all from the same origin, km)."""
     sx, sy, sz = r_sun_km[0] - r_km[0], r_sun_km[1] - r_km[1], r_sun_km[2] - r_km[2]
@@ -39,16 +44,28 @@ def sunlit_fraction_kernel(r_km: np.ndarray, r_sun_km: np.ndarray, r_body_km: np
         return 1.0 - (b * b) / (a * a)
     x = (c * c + a * a - b * b) / (2.0 * c)
     y = np.sqrt(max(a * a - x * x, 0.0))
-    area = (a * a * np.arccos(min(max(x / a, -1.0), 1.0))
-            + b * b * np.arccos(min(max((c - x) / b, -1.0), 1.0)) - c * y)
+    area = (
+        a * a * np.arccos(min(max(x / a, -1.0), 1.0))
+        + b * b * np.arccos(min(max((c - x) / b, -1.0), 1.0))
+        - c * y
+    )
     return 1.0 - area / (np.pi * a * a)
 
 
-def sunlit_fraction(r_km: np.ndarray, r_sun_km: np.ndarray, r_body_km: np.ndarray,
-                    body_radius_km: float, sun_radius_km: float) -> np.ndarray:
+def sunlit_fraction(
+    r_km: np.ndarray,
+    r_sun_km: np.ndarray,
+    r_body_km: np.ndarray,
+    body_radius_km: float,
+    sun_radius_km: float,
+) -> np.ndarray:
     """ν for (n, 3) satellite positions, (n, 3) or (3,) Sun and body positions (km)."""
     r = np.atleast_2d(np.asarray(r_km, dtype=np.float64))
     sun = np.broadcast_to(np.asarray(r_sun_km, dtype=np.float64), r.shape)
     body = np.broadcast_to(np.asarray(r_body_km, dtype=np.float64), r.shape)
-    return np.array([sunlit_fraction_kernel(r[k], sun[k], body[k], body_radius_km, sun_radius_km)
-                     for k in range(r.shape[0])])
+    return np.array(
+        [
+            sunlit_fraction_kernel(r[k], sun[k], body[k], body_radius_km, sun_radius_km)
+            for k in range(r.shape[0])
+        ]
+    )

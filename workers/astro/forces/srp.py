@@ -25,8 +25,13 @@ __all__ = ["acceleration_km_s2", "srp_kernel"]
 
 
 @njit(cache=True, nogil=True)
-def srp_kernel(r_km: np.ndarray, r_sun_km: np.ndarray, r_earth_km: np.ndarray,
-               cr_area_over_mass_m2_kg: float, out: np.ndarray) -> None:
+def srp_kernel(
+    r_km: np.ndarray,
+    r_sun_km: np.ndarray,
+    r_earth_km: np.ndarray,
+    cr_area_over_mass_m2_kg: float,
+    out: np.ndarray,
+) -> None:
     """Add the SRP acceleration (km/s²) of one Moon-centred position to ``out`` (3,)."""
     origin = np.zeros(3)
     nu = sunlit_fraction_kernel(r_km, r_sun_km, origin, R_MOON_MEAN_KM, R_SUN_KM)
@@ -44,14 +49,25 @@ def srp_kernel(r_km: np.ndarray, r_sun_km: np.ndarray, r_earth_km: np.ndarray,
     out[2] += k * dz
 
 
-def acceleration_km_s2(r_km: np.ndarray, r_sun_km: np.ndarray, r_earth_km: np.ndarray,
-                       cr: float, area_m2: float, mass_kg: float) -> np.ndarray:
+def acceleration_km_s2(
+    r_km: np.ndarray,
+    r_sun_km: np.ndarray,
+    r_earth_km: np.ndarray,
+    cr: float,
+    area_m2: float,
+    mass_kg: float,
+) -> np.ndarray:
     """SRP acceleration (km/s²) at (n, 3) Moon-centred positions (Sun, Earth: (3,) or (n, 3))."""
     r = np.atleast_2d(np.asarray(r_km, dtype=np.float64))
     sun = np.broadcast_to(np.asarray(r_sun_km, dtype=np.float64), r.shape)
     earth = np.broadcast_to(np.asarray(r_earth_km, dtype=np.float64), r.shape)
     out = np.zeros_like(r)
     for k in range(r.shape[0]):
-        srp_kernel(r[k], np.ascontiguousarray(sun[k]), np.ascontiguousarray(earth[k]),
-                   cr * area_m2 / mass_kg, out[k])
+        srp_kernel(
+            r[k],
+            np.ascontiguousarray(sun[k]),
+            np.ascontiguousarray(earth[k]),
+            cr * area_m2 / mass_kg,
+            out[k],
+        )
     return out

@@ -15,8 +15,9 @@ __all__ = ["acceleration_km_s2", "third_body_kernel"]
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def third_body_kernel(r_km: np.ndarray, r_body_km: np.ndarray, gm_km3_s2: float,
-                      out: np.ndarray) -> None:
+def third_body_kernel(
+    r_km: np.ndarray, r_body_km: np.ndarray, gm_km3_s2: float, out: np.ndarray
+) -> None:
     """Add the third-body acceleration of one body to ``out`` (3,)."""
     dx = r_body_km[0] - r_km[0]
     dy = r_body_km[1] - r_km[1]
@@ -33,5 +34,7 @@ def acceleration_km_s2(r_km: np.ndarray, r_body_km: np.ndarray, gm_km3_s2: float
     r = np.atleast_2d(np.asarray(r_km, dtype=np.float64))
     rb = np.broadcast_to(np.asarray(r_body_km, dtype=np.float64), r.shape)
     d = rb - r
-    return gm_km3_s2 * (d / np.linalg.norm(d, axis=1, keepdims=True) ** 3
-                        - rb / np.linalg.norm(rb, axis=1, keepdims=True) ** 3)
+    return gm_km3_s2 * (
+        d / np.linalg.norm(d, axis=1, keepdims=True) ** 3
+        - rb / np.linalg.norm(rb, axis=1, keepdims=True) ** 3
+    )

@@ -14,5 +14,7 @@ def test_albedo_below_default_off_threshold_at_100_km():
 
 
 def test_albedo_vanishes_over_the_night_side():
-    a = acceleration_km_s2(np.array([[-1837.4, 0.0, 0.0]]), np.array([AU_KM, 0, 0]), 1.3, 2.0, 200.0)
+    a = acceleration_km_s2(
+        np.array([[-1837.4, 0.0, 0.0]]), np.array([AU_KM, 0, 0]), 1.3, 2.0, 200.0
+    )
     assert np.linalg.norm(a) < 1e-20

@@ -40,10 +40,20 @@ def test_harmonics_against_numerical_gradient_of_potential():
     h_km = 1e-3
     for r in _random_points(3, seed=11):
         a = acceleration_km_s2(model, r)[0]
-        grad = np.array([
-            (ref.potential(r + h_km * e, field.gm_km3_s2, field.ref_radius_km, field.c_nm, field.s_nm)
-             - ref.potential(r - h_km * e, field.gm_km3_s2, field.ref_radius_km, field.c_nm, field.s_nm))
-            / (2 * h_km) for e in np.eye(3)])
+        grad = np.array(
+            [
+                (
+                    ref.potential(
+                        r + h_km * e, field.gm_km3_s2, field.ref_radius_km, field.c_nm, field.s_nm
+                    )
+                    - ref.potential(
+                        r - h_km * e, field.gm_km3_s2, field.ref_radius_km, field.c_nm, field.s_nm
+                    )
+                )
+                / (2 * h_km)
+                for e in np.eye(3)
+            ]
+        )
         assert np.linalg.norm(a - grad) / np.linalg.norm(a) < REL
 
 
@@ -61,10 +71,19 @@ def test_degree_2_against_closed_j2_c22_formula():
         r2 = x * x + y * y + z * z
         r = np.sqrt(r2)
         k = -1.5 * j2 * mu * R**2 / r**5
-        a_j2 = k * np.array([x * (1 - 5 * z * z / r2), y * (1 - 5 * z * z / r2), z * (3 - 5 * z * z / r2)])
+        a_j2 = k * np.array(
+            [x * (1 - 5 * z * z / r2), y * (1 - 5 * z * z / r2), z * (3 - 5 * z * z / r2)]
+        )
         q = c22 * (x * x - y * y) + 2 * s22 * x * y
-        a_22 = 3 * mu * R**2 * (np.array([2 * c22 * x + 2 * s22 * y, -2 * c22 * y + 2 * s22 * x, 0.0])
-                                / r**5 - 5 * q * np.array([x, y, z]) / r**7)
+        a_22 = (
+            3
+            * mu
+            * R**2
+            * (
+                np.array([2 * c22 * x + 2 * s22 * y, -2 * c22 * y + 2 * s22 * x, 0.0]) / r**5
+                - 5 * q * np.array([x, y, z]) / r**7
+            )
+        )
         a_pm = -mu * np.array([x, y, z]) / r**3
         got = acceleration_km_s2(model, np.array([x, y, z]))[0]
         expected = a_j2 + a_22
@@ -76,8 +95,17 @@ def test_batch_kernel_equals_scalar_kernel():
     model = HarmonicsModel.from_field(field)
     r = np.ascontiguousarray(_random_points(9))
     out = np.empty_like(r)
-    harmonics_batch_kernel(r, model.gm_km3_s2, model.ref_radius_km, model.degree, model.c_nm,
-                           model.s_nm, model.rec, model.acc, out)
+    harmonics_batch_kernel(
+        r,
+        model.gm_km3_s2,
+        model.ref_radius_km,
+        model.degree,
+        model.c_nm,
+        model.s_nm,
+        model.rec,
+        model.acc,
+        out,
+    )
     assert np.allclose(out, acceleration_km_s2(model, r), rtol=1e-13, atol=0)
 
 

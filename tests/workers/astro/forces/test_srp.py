@@ -18,7 +18,9 @@ def test_sunlit_srp_against_cannonball_formula():
 
 
 def test_umbra_behind_the_moon_is_dark():
-    assert acceleration_km_s2(np.array([[-1837.4, 0.0, 0.0]]), SUN, EARTH_FAR, 1.3, 2, 200)[0] == pytest.approx([0, 0, 0])
+    assert acceleration_km_s2(np.array([[-1837.4, 0.0, 0.0]]), SUN, EARTH_FAR, 1.3, 2, 200)[
+        0
+    ] == pytest.approx([0, 0, 0])
 
 
 def test_penumbra_is_partial_and_monotonic():

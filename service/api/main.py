@@ -1,0 +1,96 @@
+"""The FastAPI application factory."""
+
+from __future__ import annotations
+
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from fastapi_offline import FastAPIOffline
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+from service.api.errors import install_handlers, problem
+from service.api.metrics import Metrics
+from service.api.routes import health, presets, results, scenarios
+from service.settings import Settings, get_settings
+from service.store import Store
+from workers.satellites import SOFTWARE_VERSION
+
+__all__ = ["create_app"]
+
+DESCRIPTION = """Laser power beaming from low-lunar-orbit constellations to a rover at the lunar
+south pole. Submit a scenario (a preset or a full spec), poll it, then read its summary, time
+series, access windows and ephemerides. Units are in the field names; efficiencies and rates
+are fractions 0…1; times are UTC ISO 8601 with Z (ephemerides: TDB)."""
+
+
+class BodySizeLimit:
+    """Refuse request bodies over ``limit`` bytes with 413 problem+json, before parsing."""
+
+    def __init__(self, app: ASGIApp, limit: int) -> None:
+        self.app, self.limit = app, limit
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        declared = dict(scope.get("headers", [])).get(b"content-length")
+        if declared is not None and declared.isdigit() and int(declared) > self.limit:
+            await self._refuse(scope, receive, send)
+            return
+        seen = 0
+        too_big = False
+
+        async def counted() -> dict:
+            nonlocal seen, too_big
+            message = await receive()
+            if message["type"] == "http.request":
+                seen += len(message.get("body", b""))
+                if seen > self.limit:
+                    too_big = True
+                    raise _TooLarge
+            return message
+
+        try:
+            await self.app(scope, counted, send)
+        except _TooLarge:
+            await self._refuse(scope, receive, send)
+
+    async def _refuse(self, scope: Scope, receive: Receive, send: Send) -> None:
+        response = problem(
+            413,
+            "Request too large",
+            f"the request body exceeds the limit of {self.limit} bytes",
+            scope.get("path"),
+        )
+        await response(scope, receive, send)
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if settings.is_sqlite:
+            from service.store.migrate import upgrade
+
+            upgrade(settings.database_url)
+        app.state.store = Store(settings)
+        yield
+        app.state.store.close()
+
+    app = FastAPIOffline(
+        title="LunarBeam", version=SOFTWARE_VERSION, description=DESCRIPTION, lifespan=lifespan
+    )
+    app.state.metrics = Metrics()
+    app.dependency_overrides[get_settings] = lambda: settings
+    install_handlers(app)
+    for router in (scenarios.router, results.router, presets.router, health.router):
+        app.include_router(router)
+    app.add_middleware(app.state.metrics.middleware())
+    app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes)
+    return app

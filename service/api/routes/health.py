@@ -1,0 +1,42 @@
+"""Liveness, readiness and Prometheus metrics."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request, Response
+from prometheus_client import CONTENT_TYPE_LATEST, generate_latest
+from sqlalchemy import text
+
+from service.api.deps import StoreDep
+from service.api.errors import ProblemError
+from service.store.migrate import is_current
+
+router = APIRouter(tags=["operations"])
+
+
+@router.get("/healthz")
+def healthz() -> dict[str, str]:
+    """The process is alive."""
+    return {"status": "ok"}
+
+
+@router.get("/readyz", responses={503: {"description": "database down or schema behind"}})
+def readyz(store: StoreDep) -> dict[str, str]:
+    """The database answers and its schema is at the latest migration."""
+    with store.db.engine.connect() as conn:
+        conn.execute(text("SELECT 1"))
+    if not is_current(store.db.engine, store.db.url):
+        raise ProblemError(
+            503, "Not ready", "the database schema is behind; run `lunarbeam migrate`"
+        )
+    return {"status": "ready"}
+
+
+@router.get("/metrics", response_class=Response)
+def metrics(request: Request, store: StoreDep) -> Response:
+    """Prometheus text exposition: requests, latency, queue depth, task durations."""
+    m = request.app.state.metrics
+    depth, durations = store.queue.stats()
+    m.queue_depth.set(depth)
+    for kind, seconds in durations.items():
+        m.task_seconds.labels(kind).set(seconds)
+    return Response(generate_latest(m.registry), media_type=CONTENT_TYPE_LATEST)

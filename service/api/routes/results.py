@@ -1,0 +1,174 @@
+"""Results of a succeeded scenario: summary, time series, access windows, ephemerides."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from datetime import datetime
+from typing import Annotated, Literal
+
+import numpy as np
+import orjson
+from fastapi import APIRouter, Query, Request, Response
+
+from service.api.deps import StoreDep
+from service.api.errors import ProblemError
+from service.api.schemas import AccessWindowPublic, EphemerisPublic, SummaryPublic
+from service.oem import tdb_iso, write_oem
+from service.store import EphemerisUnavailable, ResultsNotReady
+from service.time_grid import sample_times_iso, samples_between, tdb_offsets
+
+router = APIRouter(prefix="/v1/scenarios/{scenario_id}", tags=["results"])
+
+JSON = "application/json"
+CSV = "text/csv"
+
+
+class ORJSONResponse(Response):
+    media_type = JSON
+
+    def render(self, content: object) -> bytes:
+        return orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
+@router.get(
+    "/summary",
+    response_model=SummaryPublic,
+    responses={409: {"description": "scenario not finished (problem+json)"}},
+)
+def get_summary(scenario_id: str, store: StoreDep) -> SummaryPublic:
+    """The metrics of DESIGN.md §5: access, handovers, per-panel power and efficiency."""
+    summary, _ = store.results.summary(scenario_id)
+    return SummaryPublic.model_validate(summary)
+
+
+def _wants_csv(request: Request, fmt: str | None) -> bool:
+    if fmt is not None:
+        return fmt == "csv"
+    return CSV in request.headers.get("accept", "")
+
+
+@router.get(
+    "/timeseries",
+    response_class=ORJSONResponse,
+    responses={
+        200: {"content": {CSV: {}}, "description": "columnar JSON or CSV"},
+        409: {"description": "scenario not finished"},
+    },
+)
+def get_timeseries(
+    scenario_id: str,
+    request: Request,
+    store: StoreDep,
+    start: Annotated[datetime | None, Query(description="first instant, UTC")] = None,
+    end: Annotated[datetime | None, Query(description="last instant (inclusive), UTC")] = None,
+    stride: Annotated[int, Query(ge=1, le=1_000_000)] = 1,
+    fields: Annotated[
+        str | None, Query(max_length=2000, description="comma-separated; default all")
+    ] = None,
+    format: Annotated[Literal["json", "csv"] | None, Query()] = None,
+) -> Response:
+    """Columnar samples ``{"time": [...], "<field>": [...]}``; ``text/csv`` by ``Accept``
+    or ``format=csv``. Unlinked samples have ``selected_satellite`` 0 and zero range/power."""
+    scenario = store.scenarios.get(scenario_id)
+    if scenario.status != "succeeded":
+        raise ResultsNotReady(scenario_id, scenario.status)
+    spec = scenario.spec
+    try:
+        first, stop = samples_between(spec["epoch"], spec["step_s"], spec["samples"], start, end)
+    except ValueError as exc:
+        raise ProblemError(422, "Invalid time window", str(exc)) from None
+    names = [f.strip() for f in fields.split(",") if f.strip()] if fields else None
+    try:
+        columns = store.results.series(scenario_id, names, first, stop, stride)
+    except KeyError as exc:
+        raise ProblemError(422, "Unknown field", str(exc.args[0])) from None
+    times = sample_times_iso(spec["epoch"], spec["step_s"], first, stop, stride)
+    if _wants_csv(request, format):
+        buf = io.StringIO()
+        writer = csv.writer(buf)
+        writer.writerow(["time", *columns])
+        writer.writerows(zip(times, *(c.tolist() for c in columns.values()), strict=True))
+        return Response(buf.getvalue(), media_type=CSV)
+    return ORJSONResponse({"time": times, **columns})
+
+
+@router.get("/access", response_model=list[AccessWindowPublic])
+def get_access(scenario_id: str, store: StoreDep) -> list[AccessWindowPublic]:
+    """Per-satellite visibility windows: first and last visible sample, duration, max
+    elevation."""
+    scenario = store.scenarios.get(scenario_id)
+    windows = store.results.windows(scenario_id)
+    spec = scenario.spec
+    starts = sample_times_iso(spec["epoch"], spec["step_s"], 0, spec["samples"], 1)
+    return [
+        AccessWindowPublic(
+            satellite=w["satellite"],
+            start=starts[w["start_index"]],
+            end=starts[w["end_index"]],
+            duration_s=w["duration_s"],
+            max_elevation_deg=w["max_elevation_deg"],
+        )
+        for w in windows
+    ]
+
+
+@router.get(
+    "/satellites/{n}/ephemeris",
+    response_model=EphemerisPublic,
+    responses={
+        200: {
+            "content": {"text/plain": {}},
+            "description": "JSON, or CCSDS OEM 2.0 KVN with format=oem",
+        }
+    },
+)
+def get_ephemeris(
+    scenario_id: str,
+    n: int,
+    store: StoreDep,
+    format: Annotated[Literal["json", "oem"], Query()] = "json",
+    stride: Annotated[int, Query(ge=1, le=1_000_000)] = 1,
+) -> Response:
+    """Satellite ``n`` (from 1): MOON_ICRF positions (km) and velocities (km/s) on the grid."""
+    scenario = store.scenarios.get(scenario_id)
+    if scenario.status != "succeeded":
+        raise ResultsNotReady(scenario_id, scenario.status)
+    keys = scenario.satellite_keys
+    if not 1 <= n <= len(keys):
+        raise ProblemError(
+            404, "Satellite not found", f"satellite {n} is not in this scenario (1…{len(keys)})"
+        )
+    stored = store.results.get_ephemerides([keys[n - 1]]).get(keys[n - 1])
+    if stored is None:
+        raise EphemerisUnavailable(f"the ephemeris of satellite {n} was evicted from the cache")
+    t_tdb = tdb_offsets(scenario.spec["epoch"], scenario.spec["step_s"], scenario.spec["samples"])[
+        ::stride
+    ]
+    states = stored.states[::stride]
+    valid = slice(None)
+    if stored.impact_index >= 0:
+        valid = slice(0, math.ceil(stored.impact_index / stride))
+    t_tdb, states = t_tdb[valid], states[valid]
+    if format == "oem":
+        text = write_oem(f"SAT-{n:03d}", f"LUNARBEAM-{scenario_id[:8]}-{n:03d}", t_tdb, states)
+        return Response(text, media_type="text/plain")
+    impact = None
+    if stored.impact_index >= 0:
+        impact = tdb_iso(
+            tdb_offsets(scenario.spec["epoch"], scenario.spec["step_s"], scenario.spec["samples"])[
+                [stored.impact_index]
+            ]
+        )[0]
+    return ORJSONResponse(
+        {
+            "satellite": n,
+            "frame": "MOON_ICRF",
+            "time_system": "TDB",
+            "time": tdb_iso(t_tdb),
+            "r_km": np.ascontiguousarray(states[:, :3]),
+            "v_km_s": np.ascontiguousarray(states[:, 3:]),
+            "impact_time": impact,
+        }
+    )

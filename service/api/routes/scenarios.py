@@ -1,0 +1,120 @@
+"""/v1/scenarios: submit, list, status, cancel or delete."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Body, Query, Request, Response, status
+
+from service.api.deps import SettingsDep, StoreDep
+from service.api.errors import ProblemError
+from service.api.schemas import PresetRequest, ScenarioAccepted, ScenarioPage, ScenarioPublic
+from service.spec import ScenarioSpec
+from service.store.tables import Scenario
+from service.submission import resolve_body, submit
+
+router = APIRouter(prefix="/v1/scenarios", tags=["scenarios"])
+
+_EXAMPLES = {
+    "preset": {
+        "summary": "The benchmark preset, one day",
+        "value": {"preset": "paper-40-quad", "overrides": {"samples": 1440}},
+    },
+    "elements": {
+        "summary": "One satellite from elements, 6 hours",
+        "value": {
+            "name": "one sat",
+            "samples": 360,
+            "satellites": {"elements": [{"a_km": 1837.4, "i_deg": 90.0}]},
+        },
+    },
+}
+
+
+def scenario_links(scenario_id: str) -> dict[str, str]:
+    base = f"/v1/scenarios/{scenario_id}"
+    return {
+        "self": base,
+        "summary": f"{base}/summary",
+        "timeseries": f"{base}/timeseries",
+        "access": f"{base}/access",
+        "ephemeris": f"{base}/satellites/{{n}}/ephemeris",
+    }
+
+
+def to_public(s: Scenario) -> ScenarioPublic:
+    return ScenarioPublic(
+        id=s.id,
+        name=s.name,
+        status=s.status,
+        stage=s.stage,
+        progress=s.progress,
+        error=s.error,
+        created_at=s.created_at,
+        started_at=s.started_at,
+        finished_at=s.finished_at,
+        software_version=s.software_version,
+        data_files=s.data_manifest,
+        spec=s.spec,
+        links=scenario_links(s.id),
+    )
+
+
+@router.post(
+    "",
+    status_code=status.HTTP_202_ACCEPTED,
+    response_model=ScenarioAccepted,
+    responses={
+        422: {"description": "invalid scenario (problem+json)"},
+        413: {"description": "body too large"},
+    },
+)
+def create_scenario(
+    body: Annotated[ScenarioSpec | PresetRequest, Body(openapi_examples=_EXAMPLES)],
+    request: Request,
+    response: Response,
+    store: StoreDep,
+    settings: SettingsDep,
+) -> ScenarioAccepted:
+    """Submit a full scenario spec, or a preset with a JSON Merge Patch of overrides.
+
+    Answers 202 with the scenario's id and a ``Location`` header; poll that URL until
+    ``status`` is ``succeeded``, then fetch ``/summary`` and ``/timeseries``.
+    """
+    raw: Any = body.model_dump(mode="json", exclude_unset=True)
+    spec = body if isinstance(body, ScenarioSpec) else resolve_body(raw)
+    scenario = submit(store, settings, spec)
+    response.headers["Location"] = f"/v1/scenarios/{scenario.id}"
+    return ScenarioAccepted(
+        id=scenario.id, status=scenario.status, links=scenario_links(scenario.id)
+    )
+
+
+@router.get("", response_model=ScenarioPage)
+def list_scenarios(
+    store: StoreDep,
+    status_filter: Annotated[
+        str | None, Query(alias="status", pattern="^(queued|running|succeeded|failed|cancelled)$")
+    ] = None,
+    limit: Annotated[int, Query(ge=1, le=200)] = 50,
+    cursor: Annotated[str | None, Query(max_length=200)] = None,
+) -> ScenarioPage:
+    """Scenarios, newest first; follow ``next_cursor`` for more."""
+    try:
+        page = store.scenarios.page(status=status_filter, limit=limit, cursor=cursor)
+    except ValueError as exc:
+        raise ProblemError(400, "Invalid cursor", str(exc)) from None
+    return ScenarioPage(data=[to_public(s) for s in page.data], next_cursor=page.next_cursor)
+
+
+@router.get("/{scenario_id}", response_model=ScenarioPublic)
+def get_scenario(scenario_id: str, store: StoreDep) -> ScenarioPublic:
+    """Status, progress (0…1), stage, timestamps, error and the resolved spec."""
+    return to_public(store.scenarios.get(scenario_id))
+
+
+@router.delete("/{scenario_id}", status_code=status.HTTP_200_OK)
+def delete_scenario(scenario_id: str, store: StoreDep) -> dict[str, str]:
+    """Cancel a queued or running scenario; delete a finished one with its results."""
+    outcome = store.scenarios.cancel_or_delete(scenario_id)
+    return {"id": scenario_id, "outcome": outcome}

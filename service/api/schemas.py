@@ -1,0 +1,148 @@
+"""Public response and request schemas (one per use; the ORM models stay separate)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+__all__ = [
+    "AccessPublic",
+    "AccessWindowPublic",
+    "EphemerisPublic",
+    "PresetPublic",
+    "PresetRequest",
+    "ScenarioAccepted",
+    "ScenarioPage",
+    "ScenarioPublic",
+    "SummaryPublic",
+]
+
+Status = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+
+
+class PresetRequest(BaseModel):
+    """A preset by name, with an optional JSON Merge Patch (RFC 7396) applied to it."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [{"preset": "paper-40-quad", "overrides": {"samples": 1440}}]
+        },
+    )
+
+    preset: str = Field(description="one of GET /v1/presets")
+    overrides: dict[str, Any] = Field(
+        default_factory=dict, description="merge patch: objects merge, null removes a key"
+    )
+
+
+class ScenarioAccepted(BaseModel):
+    id: str
+    status: Status
+    links: dict[str, str]
+
+
+class ScenarioPublic(BaseModel):
+    id: str
+    name: str
+    status: Status
+    stage: str
+    progress: float = Field(ge=0.0, le=1.0, description="fraction 0…1")
+    error: str | None
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
+    software_version: str
+    data_files: list[dict[str, str]] = Field(description="name and SHA-256 of each data file")
+    spec: dict[str, Any] = Field(description="the full resolved scenario")
+    links: dict[str, str]
+
+
+class ScenarioPage(BaseModel):
+    data: list[ScenarioPublic]
+    next_cursor: str | None = Field(description="pass as ?cursor= for the next page")
+
+
+class AccessPublic(BaseModel):
+    accessible_samples: int
+    access_rate: float = Field(description="fraction 0…1 of samples with a satellite linked")
+    los_loss_minutes: float
+    longest_outage_minutes: float
+
+
+class PanelPublic(BaseModel):
+    mean_harvested_power_w: float
+    mean_efficiency: float = Field(description="fraction 0…1; unlinked samples count as 0")
+    min_efficiency_linked: float
+    max_efficiency_linked: float
+    energy_wh: float
+
+
+class BatteryPublic(BaseModel):
+    panel: str
+    min_soc: float
+    minutes_at_empty: float
+
+
+class SummaryPublic(BaseModel):
+    """DESIGN.md §5 metrics (fractions, not percent)."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "samples": 39360,
+                    "step_s": 60.0,
+                    "access": {
+                        "accessible_samples": 39360,
+                        "access_rate": 1.0,
+                        "los_loss_minutes": 0.0,
+                        "longest_outage_minutes": 0.0,
+                    },
+                    "handovers": 13000,
+                    "panels": {
+                        "tracking": {
+                            "mean_harvested_power_w": 349.0,
+                            "mean_efficiency": 0.349,
+                            "min_efficiency_linked": 0.33,
+                            "max_efficiency_linked": 0.3514,
+                            "energy_wh": 228000.0,
+                        }
+                    },
+                }
+            ]
+        }
+    )
+
+    samples: int
+    step_s: float
+    access: AccessPublic
+    handovers: int
+    panels: dict[str, PanelPublic]
+    battery: BatteryPublic | None = None
+    impacted_satellites: list[int] = Field(default_factory=list)
+
+
+class AccessWindowPublic(BaseModel):
+    satellite: int
+    start: datetime
+    end: datetime
+    duration_s: float
+    max_elevation_deg: float
+
+
+class EphemerisPublic(BaseModel):
+    satellite: int
+    frame: Literal["MOON_ICRF"] = "MOON_ICRF"
+    time: list[str]
+    r_km: list[list[float]]
+    v_km_s: list[list[float]]
+    impact_time: str | None
+
+
+class PresetPublic(BaseModel):
+    name: str
+    description: str
+    spec: dict[str, Any]

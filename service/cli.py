@@ -1,0 +1,150 @@
+"""``lunarbeam`` command line: serve, worker, migrate, presets, run, reproduce."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+__all__ = ["main"]
+
+
+def _progress_bar(label: str):
+    state = {"last": -1}
+
+    def report(fraction: float) -> None:
+        percent = int(fraction * 100)
+        if percent != state["last"]:
+            state["last"] = percent
+            bar = "#" * (percent // 4)
+            sys.stderr.write(f"\r{label} [{bar:<25}] {percent:3d}%")
+            sys.stderr.flush()
+            if percent >= 100:
+                sys.stderr.write("\n")
+
+    return report
+
+
+def _load_spec(args: argparse.Namespace):
+    from service.api.errors import ProblemError
+    from service.submission import resolve_body
+
+    body = {"preset": args.preset} if args.preset else json.loads(Path(args.file).read_text())
+    try:
+        return resolve_body(body)
+    except ProblemError as exc:
+        sys.exit(f"lunarbeam: {exc.detail}")
+
+
+def cmd_run(args: argparse.Namespace) -> None:
+    from service.results_files import write_outputs
+    from workers.pipeline import run_scenario
+
+    spec = _load_spec(args)
+    _, result = run_scenario(spec, progress=_progress_bar(f"propagating {spec.name}"))
+    if args.out:
+        write_outputs(Path(args.out), spec, result)
+    if args.json:
+        sys.stdout.write(json.dumps(result.summary) + "\n")
+    else:
+        from service.report import summary_text
+
+        sys.stdout.write(summary_text(spec.name, result.summary))
+
+
+def cmd_presets(_: argparse.Namespace) -> None:
+    from service.presets import PRESET_DESCRIPTIONS
+
+    for name, text in PRESET_DESCRIPTIONS.items():
+        print(f"{name:18s} {text}")
+
+
+def cmd_reproduce(args: argparse.Namespace) -> None:
+    from service.report import reproduce
+
+    path = reproduce(Path(args.out), progress_factory=_progress_bar, samples=args.samples)
+    print(f"report written to {path}")
+
+
+def cmd_migrate(_: argparse.Namespace) -> None:
+    from service.settings import get_settings
+    from service.store.migrate import upgrade
+
+    upgrade(get_settings().database_url)
+    print("database at the latest migration")
+
+
+def cmd_worker(_: argparse.Namespace) -> None:
+    from service.logs import configure_logging
+    from service.settings import get_settings
+    from service.store.migrate import upgrade
+    from workers.worker import Worker
+
+    settings = get_settings()
+    configure_logging(settings.log_level)
+    if settings.is_sqlite:
+        upgrade(settings.database_url)
+    worker = Worker(settings)
+    worker.install_signal_handlers()
+    worker.run()
+
+
+def cmd_serve(args: argparse.Namespace) -> None:
+    import uvicorn
+
+    from service.api.main import create_app
+    from service.logs import configure_logging
+    from service.settings import get_settings
+    from service.store.migrate import upgrade
+
+    settings = get_settings()
+    configure_logging(settings.log_level)
+    if settings.is_sqlite:
+        upgrade(settings.database_url)
+    workers = [
+        subprocess.Popen([sys.executable, "-m", "service.cli", "worker"])
+        for _ in range(settings.embedded_workers)
+    ]
+    try:
+        uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="warning")
+    finally:
+        for proc in workers:
+            proc.terminate()
+        for proc in workers:
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="lunarbeam", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    serve = sub.add_parser("serve", help="API with embedded SQLite and worker processes")
+    serve.add_argument("--host", default="127.0.0.1")
+    serve.add_argument("--port", type=int, default=8000)
+    serve.set_defaults(func=cmd_serve)
+    sub.add_parser("worker", help="a standalone worker on LUNARBEAM_DATABASE_URL").set_defaults(
+        func=cmd_worker
+    )
+    sub.add_parser("migrate", help="upgrade the database schema").set_defaults(func=cmd_migrate)
+    sub.add_parser("presets", help="list the presets").set_defaults(func=cmd_presets)
+    run = sub.add_parser("run", help="run a scenario in-process and print its summary")
+    source = run.add_mutually_exclusive_group(required=True)
+    source.add_argument("file", nargs="?", help="JSON: a full spec or {preset, overrides}")
+    source.add_argument("--preset")
+    run.add_argument("--json", action="store_true", help="print exactly the summary object")
+    run.add_argument("--out", help="write summary.json, timeseries.csv and access.csv here")
+    run.set_defaults(func=cmd_run)
+    rep = sub.add_parser("reproduce", help="run all nine presets; write the study's tables")
+    rep.add_argument("--out", default="reproduction")
+    rep.add_argument("--samples", type=int, default=None, help="shorter window, for a quick look")
+    rep.set_defaults(func=cmd_reproduce)
+    args = parser.parse_args(argv)
+    args.func(args)
+
+
+if __name__ == "__main__":
+    main()

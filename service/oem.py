@@ -1,0 +1,61 @@
+"""CCSDS Orbit Ephemeris Message 2.0 (CCSDS 502.0-B-3), KVN text, one segment per satellite.
+
+States are Moon-centred ICRF (CENTER_NAME = MOON, REF_FRAME = ICRF), km and km/s, at TDB
+epochs (TIME_SYSTEM = TDB: our sample grid is uniform in TDB, so the epochs are exact).
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime, timedelta
+
+import numpy as np
+
+__all__ = ["tdb_iso", "write_oem"]
+
+_J2000_TDB = datetime(2000, 1, 1, 12, 0, 0)
+
+
+def tdb_iso(t_tdb_s: np.ndarray) -> list[str]:
+    """ISO 8601 TDB calendar strings (µs resolution, no zone letter) of TDB s past J2000."""
+    base = np.datetime64(_J2000_TDB, "us")
+    stamps = base + np.round(np.asarray(t_tdb_s) * 1e6).astype("timedelta64[us]")
+    return list(np.datetime_as_string(stamps, unit="us"))
+
+
+def write_oem(
+    object_name: str,
+    object_id: str,
+    t_tdb_s: np.ndarray,
+    states: np.ndarray,
+    originator: str = "LUNARBEAM",
+) -> str:
+    """The OEM text for (n,) TDB epochs and (n, 6) states."""
+    epochs = tdb_iso(t_tdb_s)
+    lines = [
+        "CCSDS_OEM_VERS = 2.0",
+        f"CREATION_DATE = {datetime.now(UTC).replace(tzinfo=None).isoformat(timespec='seconds')}",
+        f"ORIGINATOR = {originator}",
+        "",
+        "META_START",
+        f"OBJECT_NAME = {object_name}",
+        f"OBJECT_ID = {object_id}",
+        "CENTER_NAME = MOON",
+        "REF_FRAME = ICRF",
+        "TIME_SYSTEM = TDB",
+        f"START_TIME = {epochs[0]}",
+        f"STOP_TIME = {epochs[-1]}",
+        "INTERPOLATION = HERMITE",
+        "INTERPOLATION_DEGREE = 7",
+        "META_STOP",
+        "",
+    ]
+    body = [
+        f"{e} {s[0]:.9f} {s[1]:.9f} {s[2]:.9f} {s[3]:.12f} {s[4]:.12f} {s[5]:.12f}"
+        for e, s in zip(epochs, states, strict=True)
+    ]
+    return "\n".join(lines + body) + "\n"
+
+
+def tdb_s_from_iso(text: str) -> float:
+    """Inverse of :func:`tdb_iso` for one epoch."""
+    return (datetime.fromisoformat(text) - _J2000_TDB) / timedelta(seconds=1)

@@ -1,0 +1,45 @@
+"""Storage: tables, queries and queue operations. The one place that writes SQL."""
+
+from __future__ import annotations
+
+from service.settings import Settings
+from service.store.database import Database
+from service.store.errors import (
+    EphemerisUnavailable,
+    ResultsNotReady,
+    ScenarioNotFound,
+    StoreError,
+)
+from service.store.queue import Claim, LeaseLost, TaskQueue
+from service.store.results import ResultStore, StoredEphemeris
+from service.store.scenarios import ScenarioPage, ScenarioStore
+
+__all__ = [
+    "Claim",
+    "Database",
+    "EphemerisUnavailable",
+    "LeaseLost",
+    "ResultStore",
+    "ResultsNotReady",
+    "ScenarioNotFound",
+    "ScenarioPage",
+    "Store",
+    "StoreError",
+    "StoredEphemeris",
+]
+
+
+class Store:
+    """The storage facade the API and the workers share."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self.db = Database(settings.database_url)
+        self.scenarios = ScenarioStore(self.db)
+        self.queue = TaskQueue(self.db, settings.worker_lease_s, settings.task_max_attempts)
+        self.results = ResultStore(
+            self.db, settings.series_chunk_samples, settings.ephemeris_cache_bytes
+        )
+
+    def close(self) -> None:
+        self.db.dispose()

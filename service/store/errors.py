@@ -1,0 +1,32 @@
+"""Store errors; one API handler each turns them into problem+json."""
+
+from __future__ import annotations
+
+__all__ = ["EphemerisUnavailable", "ResultsNotReady", "ScenarioNotFound", "StoreError"]
+
+
+class StoreError(Exception):
+    status = 500
+    title = "Storage error"
+
+
+class ScenarioNotFound(StoreError):
+    status = 404
+    title = "Scenario not found"
+
+    def __init__(self, scenario_id: str) -> None:
+        super().__init__(f"no scenario with id {scenario_id}")
+
+
+class ResultsNotReady(StoreError):
+    status = 409
+    title = "Results not ready"
+
+    def __init__(self, scenario_id: str, status: str) -> None:
+        super().__init__(f"scenario {scenario_id} is {status}; results exist once it has succeeded")
+        self.scenario_status = status
+
+
+class EphemerisUnavailable(StoreError):
+    status = 404
+    title = "Ephemeris not available"

@@ -1,0 +1,200 @@
+"""Results and ephemerides: chunked compressed time series, summaries, the ephemeris cache.
+
+Time series are stored per field in chunks of ``chunk`` samples (zlib-compressed arrays), so a
+window is read by loading only the chunks it overlaps. Ephemerides are one row per satellite,
+keyed by the content hash of everything that determines them (so a second scenario reusing a
+satellite, or a link-only change, reuses the row). The cache is capped at ``cache_bytes``:
+after each write the least recently used rows not needed by a queued or running scenario are
+deleted until the total fits; a finished scenario whose ephemeris was evicted answers its
+ephemeris endpoint with 404 "evicted" (its summary and time series stay).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+from sqlalchemy import delete, func, select, update
+from sqlalchemy.orm import Session
+
+from service.store import blobs
+from service.store.database import Database
+from service.store.db import now_utc
+from service.store.errors import ResultsNotReady, ScenarioNotFound
+from service.store.tables import EphemerisEntry, Result, Scenario, SeriesChunk
+
+__all__ = ["ResultStore", "StoredEphemeris"]
+
+
+class StoredEphemeris:
+    """States (samples, 6) in km and km/s (MOON_ICRF) and the first impacted sample (−1)."""
+
+    def __init__(self, states: np.ndarray, impact_index: int) -> None:
+        self.states = states
+        self.impact_index = impact_index
+
+
+class ResultStore:
+    def __init__(self, db: Database, chunk: int, cache_bytes: int) -> None:
+        self.db = db
+        self.chunk = chunk
+        self.cache_bytes = cache_bytes
+
+    # --- ephemerides --------------------------------------------------------------------
+    def cached_keys(self, keys: Iterable[str]) -> set[str]:
+        with self.db.read() as s:
+            return set(
+                s.scalars(select(EphemerisEntry.key).where(EphemerisEntry.key.in_(set(keys))))
+            )
+
+    def put_ephemerides(self, s: Session, entries: dict[str, StoredEphemeris]) -> None:
+        now = now_utc()
+        for key, eph in entries.items():
+            if s.get(EphemerisEntry, key) is not None:
+                continue
+            data, _ = blobs.encode(eph.states.astype(np.float64))
+            s.add(
+                EphemerisEntry(
+                    key=key,
+                    samples=eph.states.shape[0],
+                    impact_index=eph.impact_index,
+                    data=data,
+                    size_bytes=len(data),
+                    created_at=now,
+                    last_used_at=now,
+                )
+            )
+
+    def get_ephemerides(self, keys: list[str]) -> dict[str, StoredEphemeris]:
+        unique = set(keys)
+        with self.db.read() as s:
+            rows = list(s.scalars(select(EphemerisEntry).where(EphemerisEntry.key.in_(unique))))
+        out = {
+            r.key: StoredEphemeris(blobs.decode(r.data, "<f8", (r.samples, 6)), r.impact_index)
+            for r in rows
+        }
+        if out:
+            with self.db.write() as s:
+                s.execute(
+                    update(EphemerisEntry)
+                    .where(EphemerisEntry.key.in_(set(out)))
+                    .values(last_used_at=now_utc())
+                )
+        return out
+
+    def evict(self, keep: set[str]) -> int:
+        """Delete least recently used rows outside ``keep`` until the cache fits its cap."""
+        removed = 0
+        with self.db.write() as s:
+            total = int(s.scalar(select(func.coalesce(func.sum(EphemerisEntry.size_bytes), 0))))
+            if total <= self.cache_bytes:
+                return 0
+            rows = s.execute(
+                select(EphemerisEntry.key, EphemerisEntry.size_bytes).order_by(
+                    EphemerisEntry.last_used_at
+                )
+            ).all()
+            for key, size in rows:
+                if total <= self.cache_bytes:
+                    break
+                if key in keep:
+                    continue
+                s.execute(delete(EphemerisEntry).where(EphemerisEntry.key == key))
+                total -= size
+                removed += 1
+        return removed
+
+    # --- results ------------------------------------------------------------------------
+    def put_results(
+        self,
+        s: Session,
+        scenario_id: str,
+        summary: dict,
+        series: dict[str, np.ndarray],
+        windows: list[dict],
+    ) -> None:
+        """Write the whole result and mark the scenario succeeded, inside the caller's
+        transaction (all or nothing: "succeeded" is never visible without its result)."""
+        for name, column in series.items():
+            for c, start in enumerate(range(0, column.size, self.chunk)):
+                part = column[start : start + self.chunk]
+                data, dtype = blobs.encode(part)
+                s.add(
+                    SeriesChunk(
+                        scenario_id=scenario_id,
+                        field=name,
+                        chunk=c,
+                        start=start,
+                        count=part.size,
+                        dtype=dtype,
+                        data=data,
+                    )
+                )
+        now = now_utc()
+        s.add(
+            Result(
+                scenario_id=scenario_id,
+                summary=summary,
+                windows=windows,
+                fields=list(series),
+                created_at=now,
+            )
+        )
+        scenario = s.get(Scenario, scenario_id)
+        scenario.status, scenario.stage, scenario.progress = "succeeded", "done", 1.0
+        scenario.finished_at = now
+
+    def _result(self, s: Session, scenario_id: str) -> Result:
+        scenario = s.get(Scenario, scenario_id)
+        if scenario is None:
+            raise ScenarioNotFound(scenario_id)
+        if scenario.status != "succeeded":
+            raise ResultsNotReady(scenario_id, scenario.status)
+        result = s.get(Result, scenario_id)
+        if result is None:  # succeeded is only ever set together with the result
+            raise ResultsNotReady(scenario_id, scenario.status)
+        return result
+
+    def summary(self, scenario_id: str) -> tuple[dict, list[str]]:
+        with self.db.read() as s:
+            r = self._result(s, scenario_id)
+            return r.summary, r.fields
+
+    def windows(self, scenario_id: str) -> list[dict]:
+        with self.db.read() as s:
+            return self._result(s, scenario_id).windows
+
+    def series(
+        self, scenario_id: str, fields: list[str] | None, start: int, stop: int, stride: int
+    ) -> dict[str, np.ndarray]:
+        """Samples start, start+stride, … < stop of the named fields (all when None)."""
+        with self.db.read() as s:
+            result = self._result(s, scenario_id)
+            names = result.fields if fields is None else fields
+            unknown = [f for f in names if f not in result.fields]
+            if unknown:
+                raise KeyError(f"unknown fields {unknown}; available: {result.fields}")
+            first, last = start // self.chunk, max(start, stop - 1) // self.chunk
+            rows = (
+                s.execute(
+                    select(SeriesChunk)
+                    .where(
+                        SeriesChunk.scenario_id == scenario_id,
+                        SeriesChunk.field.in_(names),
+                        SeriesChunk.chunk >= first,
+                        SeriesChunk.chunk <= last,
+                    )
+                    .order_by(SeriesChunk.field, SeriesChunk.chunk)
+                )
+                .scalars()
+                .all()
+            )
+        parts: dict[str, list[np.ndarray]] = {n: [] for n in names}
+        offset = first * self.chunk
+        for row in rows:
+            parts[row.field].append(blobs.decode(row.data, row.dtype))
+        out = {}
+        for name in names:
+            joined = np.concatenate(parts[name]) if parts[name] else np.empty(0)
+            out[name] = joined[start - offset : stop - offset : stride]
+        return out

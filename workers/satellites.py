@@ -1,0 +1,91 @@
+"""The spec's satellites as elements, and the cache key of each one's ephemeris.
+
+Numpy only (no compiled kernels), so the API can compute cache keys when a scenario arrives.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import numpy as np
+
+from service.spec import ScenarioSpec, StudyConstellation
+from workers.astro.data import data_manifest
+from workers.mission.constellation import ElementSet, study_layout, walker
+
+__all__ = ["SOFTWARE_VERSION", "element_set", "propagation_keys"]
+
+SOFTWARE_VERSION = "0.1.0"
+
+
+def element_set(spec: ScenarioSpec) -> ElementSet:
+    """The spec's satellites as osculating elements (km, rad), numbered in spec order."""
+    sats = spec.satellites
+    rad = np.deg2rad
+    if sats.elements is not None:
+        frames = {e.frame for e in sats.elements}
+        if len(frames) != 1:
+            raise ValueError("all element sets of one scenario must use one frame")
+        arr = {
+            k: np.array([getattr(e, k) for e in sats.elements], dtype=float)
+            for k in ("a_km", "e", "i_deg", "raan_deg", "argp_deg", "ta_deg")
+        }
+        return ElementSet(
+            frames.pop(),
+            arr["a_km"],
+            arr["e"],
+            rad(arr["i_deg"]),
+            rad(arr["raan_deg"]),
+            rad(arr["argp_deg"]),
+            rad(arr["ta_deg"]),
+            np.zeros(len(sats.elements), dtype=int),
+        )
+    c = sats.constellation
+    if isinstance(c, StudyConstellation):
+        return study_layout(
+            c.count,
+            rad(c.ta_step_deg),
+            list(rad(c.raan_deg)),
+            c.frame,
+            c.a_km,
+            c.e,
+            rad(c.i_deg),
+            rad(c.argp_deg),
+        )
+    return walker(
+        c.total,
+        c.planes,
+        c.phasing,
+        c.frame,
+        c.a_km,
+        c.e,
+        rad(c.i_deg),
+        rad(c.argp_deg),
+        rad(c.raan0_deg),
+        c.pattern,
+    )
+
+
+def propagation_keys(spec: ScenarioSpec) -> list[str]:
+    """SHA-256 of everything that determines each satellite's ephemeris: its elements and
+    frame, the epoch and grid, the force model and integrator, the software and data."""
+    els = element_set(spec)
+    common = {
+        "epoch": spec.epoch.isoformat(),
+        "step_s": spec.step_s,
+        "samples": spec.samples,
+        "force_model": spec.force_model.model_dump(mode="json"),
+        "software": SOFTWARE_VERSION,
+        "data": data_manifest(),
+        "frame": els.frame,
+    }
+    keys = []
+    for k in range(els.count):
+        sat = [
+            float(getattr(els, f)[k]).hex()
+            for f in ("a_km", "e", "i_rad", "raan_rad", "argp_rad", "ta_rad")
+        ]
+        payload = json.dumps({**common, "elements": sat}, sort_keys=True)
+        keys.append(hashlib.sha256(payload.encode()).hexdigest())
+    return keys

@@ -1,0 +1,86 @@
+"""What a worker does with a claimed task: propagate a batch, or analyse a scenario.
+
+Outputs are written in the same transaction that marks the task done (after the store has
+checked that this worker still holds the lease), so a killed worker leaves nothing partial and
+a re-claimed task starts clean.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+
+import numpy as np
+
+from service.spec import ScenarioSpec
+from service.store import Claim, Store, StoredEphemeris
+from workers.astro.propagation import Ephemeris
+from workers.pipeline import analyse, grid_of, propagate_batch
+
+__all__ = ["run_task"]
+
+log = logging.getLogger("lunarbeam.worker")
+Progress = Callable[[float], None]
+
+
+def _propagate(
+    store: Store, claim: Claim, worker_id: str, spec: ScenarioSpec, progress: Progress, threads: int
+) -> None:
+    keys = store.scenarios.get(claim.scenario_id).satellite_keys
+    cached = store.results.cached_keys(keys[i] for i in claim.satellites)
+    todo = [i for i in claim.satellites if keys[i] not in cached]
+    entries: dict[str, StoredEphemeris] = {}
+    if todo:
+        eph = propagate_batch(spec, todo, threads=threads, progress=progress)
+        for j, i in enumerate(todo):
+            states = np.hstack([eph.r_km[j], eph.v_km_s[j]])
+            entries[keys[i]] = StoredEphemeris(states, int(eph.impact_index[j]))
+    with store.db.write() as s:
+        store.queue.complete(s, claim, worker_id)
+        store.results.put_ephemerides(s, entries)
+    store.results.evict(store.scenarios.active_keys())
+    log.info(
+        "propagated",
+        extra={
+            "scenario_id": claim.scenario_id,
+            "satellites": len(todo),
+            "cached": len(claim.satellites) - len(todo),
+        },
+    )
+
+
+def _analyse(
+    store: Store, claim: Claim, worker_id: str, spec: ScenarioSpec, progress: Progress
+) -> None:
+    keys = store.scenarios.get(claim.scenario_id).satellite_keys
+    stored = store.results.get_ephemerides(keys)
+    missing = [k for k in keys if k not in stored]
+    if missing:
+        raise RuntimeError(f"{len(missing)} ephemerides missing from the cache (evicted?)")
+    progress(0.3)
+    states = np.stack([stored[k].states for k in keys])
+    eph = Ephemeris(
+        grid_of(spec).t_tdb_s,
+        states[:, :, :3],
+        states[:, :, 3:],
+        np.array([stored[k].impact_index for k in keys], dtype=np.int64),
+    )
+    del stored
+    result = analyse(spec, eph)
+    progress(0.8)
+    with store.db.write() as s:
+        store.queue.complete(s, claim, worker_id)
+        store.results.put_results(
+            s, claim.scenario_id, result.summary, result.series, result.windows
+        )
+    log.info("analysed", extra={"scenario_id": claim.scenario_id})
+
+
+def run_task(store: Store, claim: Claim, worker_id: str, progress: Progress, threads: int) -> None:
+    spec = ScenarioSpec.model_validate(claim.spec)
+    if claim.kind == "propagate":
+        _propagate(store, claim, worker_id, spec, progress, threads)
+    elif claim.kind == "analyse":
+        _analyse(store, claim, worker_id, spec, progress)
+    else:
+        raise ValueError(f"unknown task kind {claim.kind!r}")
