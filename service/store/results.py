@@ -196,5 +196,5 @@ class ResultStore:
         out = {}
         for name in names:
             joined = np.concatenate(parts[name]) if parts[name] else np.empty(0)
-            out[name] = joined[start - offset : stop - offset : stride]
+            out[name] = np.ascontiguousarray(joined[start - offset : stop - offset : stride])
         return out

@@ -1,0 +1,84 @@
+"""Storage fixtures: every storage and queue test runs on SQLite and on the real PostgreSQL.
+
+PostgreSQL: one throw-away database per test process (``lunarbeam_test_<hex>``, created on
+the server at ``LUNARBEAM_TEST_POSTGRES_URL``, default 127.0.0.1:5432/test as postgres), tables
+truncated between tests, dropped at the end.
+"""
+
+from __future__ import annotations
+
+import os
+import uuid
+from collections.abc import Iterator
+
+import psycopg
+import pytest
+from fastapi.testclient import TestClient
+from sqlalchemy import text
+
+from service.api.main import create_app
+from service.settings import Settings
+from service.store import Store
+from service.store.migrate import upgrade
+from service.store.tables import Base
+
+ADMIN_URL = os.environ.get("LUNARBEAM_TEST_POSTGRES_URL",
+                           "postgresql+psycopg://postgres@127.0.0.1:5432/test")
+
+
+def _libpq(url: str) -> str:
+    return url.replace("postgresql+psycopg://", "postgresql://")
+
+
+@pytest.fixture(scope="session")
+def postgres_url() -> Iterator[str]:
+    name = f"lunarbeam_test_{uuid.uuid4().hex[:10]}"
+    with psycopg.connect(_libpq(ADMIN_URL), autocommit=True) as conn:
+        conn.execute(f'CREATE DATABASE "{name}"')
+    url = ADMIN_URL.rsplit("/", 1)[0] + f"/{name}"
+    upgrade(url)
+    yield url
+    with psycopg.connect(_libpq(ADMIN_URL), autocommit=True) as conn:
+        conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def database_url(request: pytest.FixtureRequest, tmp_path) -> str:  # noqa: ANN001
+    if request.param == "sqlite":
+        url = f"sqlite:///{tmp_path / 'lunarbeam.db'}"
+        upgrade(url)
+        return url
+    url = request.getfixturevalue("postgres_url")
+    store = Store(Settings(database_url=url))
+    with store.db.engine.begin() as conn:
+        names = ", ".join(t.name for t in Base.metadata.sorted_tables)
+        conn.execute(text(f"TRUNCATE {names} RESTART IDENTITY CASCADE"))
+    store.close()
+    return url
+
+
+@pytest.fixture
+def settings(database_url: str) -> Settings:
+    return Settings(database_url=database_url, worker_lease_s=5.0, worker_heartbeat_s=0.5,
+                    worker_poll_s=0.05, batch_satellites=2, worker_threads=2)
+
+
+@pytest.fixture
+def store(settings: Settings) -> Iterator[Store]:
+    s = Store(settings)
+    yield s
+    s.close()
+
+
+@pytest.fixture
+def client(settings: Settings) -> Iterator[TestClient]:
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
+def small_scenario(satellites: int = 4, samples: int = 120) -> dict:
+    """A quick scenario: the study's layout, degree 8, two hours."""
+    return {"preset": "paper-40-quad", "overrides": {
+        "name": "small", "samples": samples,
+        "satellites": {"constellation": {"count": satellites, "ta_step_deg": 360.0 / satellites}},
+        "force_model": {"gravity": {"degree": 8, "order": 8}}}}
