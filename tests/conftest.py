@@ -1,7 +1,1 @@
-"""Shared test settings: tolerances in physical units."""
-
-import os
-
-os.environ.setdefault(
-    "NUMBA_CACHE_DIR", os.path.join(os.path.dirname(__file__), "..", ".venv", "numba-cache")
-)
+"""Shared test configuration."""

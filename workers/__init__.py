@@ -1,0 +1,5 @@
+"""LunarBeam workers: the worker loop and all computation (``astro``, ``mission``)."""
+
+from workers.kernel_cache import configure_kernel_cache
+
+configure_kernel_cache()

@@ -22,8 +22,9 @@ from service.store import Store
 from service.store.migrate import upgrade
 from service.store.tables import Base
 
-ADMIN_URL = os.environ.get("LUNARBEAM_TEST_POSTGRES_URL",
-                           "postgresql+psycopg://postgres@127.0.0.1:5432/test")
+ADMIN_URL = os.environ.get(
+    "LUNARBEAM_TEST_POSTGRES_URL", "postgresql+psycopg://postgres@127.0.0.1:5432/test"
+)
 
 
 def _libpq(url: str) -> str:
@@ -59,8 +60,14 @@ def database_url(request: pytest.FixtureRequest, tmp_path) -> str:  # noqa: ANN0
 
 @pytest.fixture
 def settings(database_url: str) -> Settings:
-    return Settings(database_url=database_url, worker_lease_s=5.0, worker_heartbeat_s=0.5,
-                    worker_poll_s=0.05, batch_satellites=2, worker_threads=2)
+    return Settings(
+        database_url=database_url,
+        worker_lease_s=5.0,
+        worker_heartbeat_s=0.5,
+        worker_poll_s=0.05,
+        batch_satellites=2,
+        worker_threads=2,
+    )
 
 
 @pytest.fixture
@@ -78,7 +85,14 @@ def client(settings: Settings) -> Iterator[TestClient]:
 
 def small_scenario(satellites: int = 4, samples: int = 120) -> dict:
     """A quick scenario: the study's layout, degree 8, two hours."""
-    return {"preset": "paper-40-quad", "overrides": {
-        "name": "small", "samples": samples,
-        "satellites": {"constellation": {"count": satellites, "ta_step_deg": 360.0 / satellites}},
-        "force_model": {"gravity": {"degree": 8, "order": 8}}}}
+    return {
+        "preset": "paper-40-quad",
+        "overrides": {
+            "name": "small",
+            "samples": samples,
+            "satellites": {
+                "constellation": {"count": satellites, "ta_step_deg": 360.0 / satellites}
+            },
+            "force_model": {"gravity": {"degree": 8, "order": 8}},
+        },
+    }

@@ -21,7 +21,10 @@ def test_submit_preset_with_overrides_returns_202_and_location(client):
     assert status["spec"]["samples"] == 120
     assert status["spec"]["satellites"]["constellation"]["count"] == 4
     assert {d["name"] for d in status["data_files"]} == {
-        "de440s.bsp", "gggrx_1200a_sha.tab", "moon_pa_de440_200625.bpc"}
+        "de440s.bsp",
+        "gggrx_1200a_sha.tab",
+        "moon_pa_de440_200625.bpc",
+    }
 
 
 def test_merge_patch_null_removes_a_key(client):
@@ -40,7 +43,9 @@ def test_list_is_newest_first_with_cursor_pagination_and_status_filter(client):
     assert [s["id"] for s in page["data"]] == ids[::-1][:2]
     seen = [s["id"] for s in page["data"]]
     while page["next_cursor"]:
-        page = client.get("/v1/scenarios", params={"limit": 2, "cursor": page["next_cursor"]}).json()
+        page = client.get(
+            "/v1/scenarios", params={"limit": 2, "cursor": page["next_cursor"]}
+        ).json()
         seen += [s["id"] for s in page["data"]]
     assert seen == ids[::-1]
     assert client.get("/v1/scenarios", params={"status": "succeeded"}).json()["data"] == []
@@ -76,16 +81,27 @@ def test_bad_input_gets_problem_json_naming_the_field_and_stores_nothing(client)
     before = _count(client)
     cases = [
         (b"{not json", 400, "JSON"),
-        (b'{"satellites": {"elements": [{"i_deg": "steep"}]}}', 422, "satellites.elements[0].i_deg"),
+        (
+            b'{"satellites": {"elements": [{"i_deg": "steep"}]}}',
+            422,
+            "satellites.elements[0].i_deg",
+        ),
         (b'{"satellites": {"elements": [{"i_deg": 200}]}}', 422, "less than or equal to 180"),
         (b'{"preset": "paper-99-hex"}', 422, "unknown preset"),
         (b'{"preset": "paper-40-quad", "overrides": {"samples": 1000000000}}', 422, "samples"),
-        (b'{"preset": "paper-40-quad", "overrides": {"link": {"tx_aperture_m": -1}}}', 422,
-         "link.tx_aperture_m"),
+        (
+            b'{"preset": "paper-40-quad", "overrides": {"link": {"tx_aperture_m": -1}}}',
+            422,
+            "link.tx_aperture_m",
+        ),
         (b'{"satellites": {}}', 422, "exactly one"),
-        (b'[1, 2, 3]', 422, "object"),
-        (b'{"preset": "paper-40-quad", "overrides": {"force_model": {"gravity": '
-         b'{"degree": 300}}}}', 422, "force_model.gravity.degree"),
+        (b"[1, 2, 3]", 422, "object"),
+        (
+            b'{"preset": "paper-40-quad", "overrides": {"force_model": {"gravity": '
+            b'{"degree": 300}}}}',
+            422,
+            "force_model.gravity.degree",
+        ),
     ]
     for body, status, needle in cases:
         r = client.post("/v1/scenarios", content=body, headers={"content-type": "application/json"})

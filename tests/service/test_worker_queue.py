@@ -61,16 +61,31 @@ def test_timeseries_window_stride_fields_and_csv(client, settings):
     _drain(settings)
     full = client.get(f"/v1/scenarios/{sid}/timeseries").json()
     assert len(full["time"]) == 120 and full["time"][0] == "2025-01-01T00:00:00.000Z"
-    assert set(full) >= {"selected_satellite", "range_km", "incidence_deg", "visible_count",
-                         "tracking_harvested_power_w", "fixed_efficiency"}
-    part = client.get(f"/v1/scenarios/{sid}/timeseries", params={
-        "start": "2025-01-01T00:10:00Z", "end": "2025-01-01T00:30:00Z", "stride": 5,
-        "fields": "range_km,tracking_efficiency"}).json()
+    assert set(full) >= {
+        "selected_satellite",
+        "range_km",
+        "incidence_deg",
+        "visible_count",
+        "tracking_harvested_power_w",
+        "fixed_efficiency",
+    }
+    part = client.get(
+        f"/v1/scenarios/{sid}/timeseries",
+        params={
+            "start": "2025-01-01T00:10:00Z",
+            "end": "2025-01-01T00:30:00Z",
+            "stride": 5,
+            "fields": "range_km,tracking_efficiency",
+        },
+    ).json()
     assert part["time"] == full["time"][10:31:5]
     assert part["range_km"] == full["range_km"][10:31:5]
     assert set(part) == {"time", "range_km", "tracking_efficiency"}
-    text = client.get(f"/v1/scenarios/{sid}/timeseries", params={"fields": "range_km"},
-                      headers={"accept": "text/csv"}).text
+    text = client.get(
+        f"/v1/scenarios/{sid}/timeseries",
+        params={"fields": "range_km"},
+        headers={"accept": "text/csv"},
+    ).text
     rows = list(csv.reader(io.StringIO(text)))
     assert rows[0] == ["time", "range_km"] and len(rows) == 121
     assert float(rows[5][1]) == pytest.approx(full["range_km"][4], rel=1e-15)
@@ -91,8 +106,7 @@ def test_access_windows_and_ephemeris_json_and_oem(client, settings, tmp_path):
     eph = client.get(f"/v1/scenarios/{sid}/satellites/2/ephemeris").json()
     assert eph["frame"] == "MOON_ICRF" and len(eph["r_km"]) == 120
     assert np.linalg.norm(eph["r_km"][0]) == pytest.approx(1837.4, abs=1e-6)
-    text = client.get(f"/v1/scenarios/{sid}/satellites/2/ephemeris",
-                      params={"format": "oem"}).text
+    text = client.get(f"/v1/scenarios/{sid}/satellites/2/ephemeris", params={"format": "oem"}).text
     path = tmp_path / "sat2.oem"
     path.write_text(text)
     parsed = OrbitEphemerisMessage.open(path)
@@ -108,8 +122,11 @@ def test_expired_lease_is_reclaimed_and_late_completion_is_refused(client, setti
     first = store.queue.claim("worker-a")
     assert first is not None and first.attempt == 1
     with store.db.write() as s:  # worker-a "dies": its lease runs out
-        s.execute(update(Task).where(Task.id == first.task_id)
-                  .values(lease_expires_at=now_utc() - timedelta(seconds=1)))
+        s.execute(
+            update(Task)
+            .where(Task.id == first.task_id)
+            .values(lease_expires_at=now_utc() - timedelta(seconds=1))
+        )
     again = store.queue.claim("worker-b")
     assert again.task_id == first.task_id and again.attempt == 2
     with pytest.raises(LeaseLost), store.db.write() as s:
@@ -126,8 +143,11 @@ def test_task_fails_after_max_attempts(client, settings, store):
     for _ in range(settings.task_max_attempts):
         claim = store.queue.claim("dying-worker")
         with store.db.write() as s:
-            s.execute(update(Task).where(Task.id == claim.task_id)
-                      .values(lease_expires_at=now_utc() - timedelta(seconds=1)))
+            s.execute(
+                update(Task)
+                .where(Task.id == claim.task_id)
+                .values(lease_expires_at=now_utc() - timedelta(seconds=1))
+            )
     store.queue.claim("last-worker")
     status = client.get(f"/v1/scenarios/{sid}").json()
     assert status["status"] == "failed" and "gave up after 3 attempts" in status["error"]

@@ -83,7 +83,7 @@ def _acceleration_factors(n_max: int) -> np.ndarray:
     return out
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, nogil=True)
 def harmonics_kernel(
     r_pa_km: np.ndarray,
     gm: float,
@@ -135,13 +135,15 @@ def harmonics_kernel(
     ax = 0.0
     ay = 0.0
     az = 0.0
+    # Summed m-major (column by column), in the very order of harmonics_batch_kernel, so the two
+    # kernels agree to the last bit and results do not depend on how satellites are batched.
     for n in range(2, degree + 1):
         c = c_nm[n, 0]
-        k1 = acc[n, 0, 0]
-        ax -= k1 * c * v[n + 1, 1]
-        ay -= k1 * c * w[n + 1, 1]
+        ax -= acc[n, 0, 0] * c * v[n + 1, 1]
+        ay -= acc[n, 0, 0] * c * w[n + 1, 1]
         az -= acc[n, 0, 2] * c * v[n + 1, 0]
-        for m in range(1, n + 1):
+    for m in range(1, degree + 1):
+        for n in range(max(2, m), degree + 1):
             c = c_nm[n, m]
             s = s_nm[n, m]
             k1 = acc[n, m, 0]
@@ -157,7 +159,7 @@ def harmonics_kernel(
     out[2] += g * az
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, nogil=True)
 def _column(
     m: int,
     top: int,
@@ -195,7 +197,7 @@ def _column(
             w[n, s] = a * zt[s] * w[n - 1, s] - b * rho2[s] * w[n - 2, s]
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, nogil=True)
 def harmonics_batch_kernel(
     r_pa_km: np.ndarray,
     gm: float,

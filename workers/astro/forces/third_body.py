@@ -14,7 +14,7 @@ from numba import njit
 __all__ = ["acceleration_km_s2", "third_body_kernel"]
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, nogil=True)
 def third_body_kernel(
     r_km: np.ndarray, r_body_km: np.ndarray, gm_km3_s2: float, out: np.ndarray
 ) -> None:

@@ -90,7 +90,7 @@ def test_degree_2_against_closed_j2_c22_formula():
         assert np.linalg.norm(got - a_pm - expected) < 1e-10 * np.linalg.norm(expected)
 
 
-def test_batch_kernel_equals_scalar_kernel():
+def test_batch_kernel_equals_scalar_kernel_bit_for_bit():
     field = load_field("GRGM1200A", 60)
     model = HarmonicsModel.from_field(field)
     r = np.ascontiguousarray(_random_points(9))
@@ -106,7 +106,7 @@ def test_batch_kernel_equals_scalar_kernel():
         model.acc,
         out,
     )
-    assert np.allclose(out, acceleration_km_s2(model, r), rtol=1e-13, atol=0)
+    assert np.array_equal(out, acceleration_km_s2(model, r))  # bit for bit
 
 
 def test_degree_above_the_supported_bound_is_refused():

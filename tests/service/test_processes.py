@@ -1,0 +1,154 @@
+"""Real processes: a live server with its embedded worker over HTTP, two workers sharing one
+scenario on PostgreSQL, and a worker killed with SIGKILL mid-task."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import httpx
+import pytest
+from sqlalchemy import select
+
+from service.settings import Settings
+from service.store import Store
+from service.store.tables import Task
+from tests.service.conftest import small_scenario
+from tests.service.processes import (
+    free_port,
+    lunarbeam_env,
+    start,
+    stop,
+    wait_for,
+    wait_until_serving,
+)
+
+
+def _cli_summary(body: dict, tmp_path) -> dict:  # noqa: ANN001
+    path = tmp_path / "scenario.json"
+    path.write_text(json.dumps(body))
+    out = subprocess.run(
+        [sys.executable, "-m", "service.cli", "run", str(path), "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=dict(os.environ),
+    )
+    return json.loads(out.stdout)
+
+
+def _tasks(url: str, sid: str) -> list[Task]:
+    store = Store(Settings(database_url=url))
+    with store.db.read() as s:
+        rows = list(s.scalars(select(Task).where(Task.scenario_id == sid)))
+    store.close()
+    return rows
+
+
+def _status(url: str, sid: str) -> str:
+    store = Store(Settings(database_url=url))
+    try:
+        return store.scenarios.get(sid).status
+    finally:
+        store.close()
+
+
+def test_end_to_end_over_http_equals_lunarbeam_run(tmp_path):
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    env = lunarbeam_env(f"sqlite:///{tmp_path / 'e2e.db'}", LUNARBEAM_EMBEDDED_WORKERS="1")
+    server = start(["serve", "--port", str(port)], env)
+    try:
+        wait_until_serving(base)
+        body = small_scenario()
+        r = httpx.post(f"{base}/v1/scenarios", json=body)
+        assert r.status_code == 202
+        url = f"{base}{r.headers['location']}"
+        wait_for(
+            lambda: httpx.get(url).json()["status"] in ("succeeded", "failed"),
+            120,
+            "the scenario to finish",
+        )
+        assert httpx.get(url).json()["status"] == "succeeded"
+        served = httpx.get(f"{url}/summary").json()
+    finally:
+        stop(server)
+    local = _cli_summary(body, tmp_path)
+    assert served == {**local, "battery": None}
+
+
+def test_two_workers_share_one_scenario_on_postgresql(postgres_url, tmp_path):
+    client_store = Store(Settings(database_url=postgres_url, batch_satellites=2))
+    from service.submission import resolve_body, submit
+
+    body = small_scenario(satellites=8, samples=2880)
+    body["overrides"]["force_model"]["gravity"] = {"degree": 40, "order": 40}
+    spec = resolve_body(body)
+    sid = submit(client_store, client_store.settings, spec).id
+    env = lunarbeam_env(postgres_url, LUNARBEAM_WORKER_THREADS="1")
+    workers = [start(["worker"], env)]
+    try:
+        # The second worker starts once the first is busy, so both must share the 4 batches.
+        wait_for(
+            lambda: any(t.status == "running" for t in _tasks(postgres_url, sid)),
+            60,
+            "the first worker to claim a task",
+        )
+        workers.append(start(["worker"], env))
+        wait_for(lambda: _status(postgres_url, sid) in ("succeeded", "failed"), 180, "finish")
+    finally:
+        for w in workers:
+            stop(w)
+    assert _status(postgres_url, sid) == "succeeded"
+    tasks = _tasks(postgres_url, sid)
+    assert len({t.worker_id for t in tasks}) == 2  # both workers took tasks
+    assert all(t.status == "done" and t.attempts == 1 for t in tasks)  # none ran twice
+    served, _ = client_store.results.summary(sid)
+    client_store.close()
+    assert served == _cli_summary(body, tmp_path)
+
+
+@pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
+def test_worker_killed_mid_task_loses_nothing(backend, tmp_path, request):
+    url = (
+        f"sqlite:///{tmp_path / 'kill.db'}"
+        if backend == "sqlite"
+        else request.getfixturevalue("postgres_url")
+    )
+    from service.store.migrate import upgrade
+    from service.submission import resolve_body, submit
+
+    upgrade(url)
+    store = Store(Settings(database_url=url, batch_satellites=4))
+    body = small_scenario(satellites=4, samples=1440)
+    body["overrides"]["force_model"]["gravity"] = {"degree": 40, "order": 40}
+    sid = submit(store, store.settings, resolve_body(body)).id
+    env = lunarbeam_env(url, LUNARBEAM_BATCH_SATELLITES="4")
+    victim = start(["worker"], env)
+    try:
+        wait_for(
+            lambda: any(t.status == "running" and t.kind == "propagate" for t in _tasks(url, sid)),
+            60,
+            "the worker to start propagating",
+        )
+        victim.send_signal(signal.SIGKILL)
+        victim.wait()
+        assert store.scenarios.get(sid).status == "running"
+        with pytest.raises(Exception, match="Results not ready|is running"):
+            store.results.summary(sid)
+        rescuer = start(["worker"], env)
+        try:
+            wait_for(lambda: _status(url, sid) in ("succeeded", "failed"), 180, "finish")
+        finally:
+            stop(rescuer)
+    finally:
+        stop(victim)
+    assert _status(url, sid) == "succeeded"
+    prop = [t for t in _tasks(url, sid) if t.kind == "propagate"]
+    assert prop[0].attempts == 2
+    served, _ = store.results.summary(sid)
+    store.close()
+    assert served == _cli_summary(body, tmp_path)

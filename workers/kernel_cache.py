@@ -1,0 +1,30 @@
+"""Where numba keeps compiled kernels: a folder named after a hash of the kernels' sources.
+
+numba invalidates a cached function only when its own file changes, not when a kernel it calls
+does (``accelerations_kernel`` embeds the harmonics kernel): after an upgrade or an edit it
+could run stale machine code. Keying the cache folder on every source file of ``workers``
+makes any change start from a clean cache. The base folder is numba's ``NUMBA_CACHE_DIR``
+when set, else ``~/.cache/lunarbeam/numba``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+__all__ = ["configure_kernel_cache"]
+
+
+def configure_kernel_cache() -> Path:
+    import numba
+
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(here.rglob("*.py")):
+        digest.update(path.relative_to(here).as_posix().encode())
+        digest.update(path.read_bytes())
+    base = os.environ.get("NUMBA_CACHE_DIR") or str(Path.home() / ".cache" / "lunarbeam" / "numba")
+    folder = Path(base) / digest.hexdigest()[:16]
+    numba.config.CACHE_DIR = str(folder)
+    return folder
