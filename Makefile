@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 PYTEST_WORKERS ?= 2
 export LUNARBEAM_TEST_POSTGRES_URL ?= postgresql+psycopg://postgres@127.0.0.1:5432/test
 
-.PHONY: run test test-slow lint bench openapi clean
+.PHONY: run test test-slow lint bench reproduce openapi browser clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -20,8 +20,15 @@ run: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check service workers migrations tests benchmarks
 
-test: $(STAMP) lint
-	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadgroup
+# The docs-page test drives Debian's headless Chromium; install it when it is missing.
+browser:
+	@command -v chromium >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else echo "the docs test needs Debian's chromium: sudo apt-get install chromium"; exit 1; fi; }
+
+test: $(STAMP) lint browser
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS)
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m slow -v
@@ -30,6 +37,9 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/pipeline.py
 	$(BIN)/python benchmarks/service.py
+
+reproduce: $(STAMP)
+	$(BIN)/lunarbeam reproduce --out reproduction
 
 openapi: $(STAMP)
 	$(BIN)/python -m service.openapi_export > openapi.yaml

@@ -14,7 +14,7 @@ import pytest
 from sqlalchemy import select
 
 from service.settings import Settings
-from service.store import Store
+from service.store import ResultsNotReady, Store
 from service.store.tables import Task
 from tests.service.conftest import small_scenario
 from tests.service.processes import (
@@ -27,7 +27,7 @@ from tests.service.processes import (
 )
 
 
-def _cli_summary(body: dict, tmp_path) -> dict:  # noqa: ANN001
+def _cli_summary(body: dict, tmp_path) -> dict:
     path = tmp_path / "scenario.json"
     path.write_text(json.dumps(body))
     out = subprocess.run(
@@ -137,7 +137,7 @@ def test_worker_killed_mid_task_loses_nothing(backend, tmp_path, request):
         victim.send_signal(signal.SIGKILL)
         victim.wait()
         assert store.scenarios.get(sid).status == "running"
-        with pytest.raises(Exception, match="Results not ready|is running"):
+        with pytest.raises(ResultsNotReady):
             store.results.summary(sid)
         rescuer = start(["worker"], env)
         try:

@@ -7,7 +7,7 @@ from tests.service.conftest import small_scenario
 PROBLEM = "application/problem+json"
 
 
-def _count(client) -> int:  # noqa: ANN001
+def _count(client) -> int:
     return len(client.get("/v1/scenarios", params={"limit": 200}).json()["data"])
 
 

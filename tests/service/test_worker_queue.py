@@ -22,7 +22,7 @@ from workers.worker import Worker
 M_KM = 1e-3
 
 
-def _drain(settings, limit: int = 50) -> int:  # noqa: ANN001
+def _drain(settings, limit: int = 50) -> int:
     """Run a worker in this process until the queue is empty."""
     worker = Worker(settings)
     done = 0
@@ -36,7 +36,7 @@ def _drain(settings, limit: int = 50) -> int:  # noqa: ANN001
     return done
 
 
-def _tasks(store, sid):  # noqa: ANN001, ANN202
+def _tasks(store, sid):
     with store.db.read() as s:
         return list(s.scalars(select(Task).where(Task.scenario_id == sid).order_by(Task.id)))
 

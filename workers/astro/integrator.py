@@ -24,7 +24,7 @@ from fractions import Fraction
 import numpy as np
 from numba import njit
 
-from workers.astro.forces.model import accelerations_kernel
+from workers.astro.forces.model import accelerations_kernel, gravity_kernel
 
 __all__ = ["adams_coefficients", "integrate_chunk", "start_history"]
 
@@ -153,11 +153,17 @@ def integrate_chunk(
     fm: tuple,
     out_r: np.ndarray,
     out_v: np.ndarray,
+    corrector_degree: int,
 ) -> float:
     """Advance ``steps`` PECE steps from TDB ``t`` (global step ``first_step``); the state after
     global step g is written to ``out_*[g // every]`` when g is a multiple of ``every``.
 
-    ``r``, ``v``, ``hist_*`` and ``alive`` are updated in place; returns the final time.
+    With ``corrector_degree`` L ≥ 0 the second evaluation is split: the acceleration at the
+    corrected state is a(r_P) + [g_L(r_C) − g_L(r_P)], g_L the lunar gravity to degree L; the
+    neglected part, ∇(a − g_L)·(r_C − r_P), is far below the local error because the
+    predictor–corrector difference is tiny (benchmarks/propagation.py measures the effect).
+    L < 0 re-evaluates everything. ``r``, ``v``, ``hist_*`` and ``alive`` are updated in place;
+    returns the final time.
     """
     n = r.shape[0]
     k = beta_ab.shape[0]
@@ -165,6 +171,8 @@ def integrate_chunk(
     vp = np.empty((n, 3))
     ap = np.empty((n, 3))
     a_new = np.empty((n, 3))
+    g_new = np.empty((n, 3))
+    g_old = np.empty((n, 3))
     for step in range(steps):
         for s in range(n):
             for i in range(3):
@@ -189,7 +197,14 @@ def integrate_chunk(
                 v[s, i] += h * dv
         t += h
         _check_impacts(t, r, v, alive, impact_t, impact_radius_km)
-        accelerations_kernel(t, r, alive, fm, a_new)
+        if corrector_degree < 0:
+            accelerations_kernel(t, r, alive, fm, a_new)
+        else:
+            gravity_kernel(t, r, alive, fm, corrector_degree, g_new)
+            gravity_kernel(t, rp, alive, fm, corrector_degree, g_old)
+            for s in range(n):
+                for i in range(3):
+                    a_new[s, i] = ap[s, i] + (g_new[s, i] - g_old[s, i])
         for j in range(k - 1, 0, -1):
             hist_v[j] = hist_v[j - 1]
             hist_a[j] = hist_a[j - 1]

@@ -41,6 +41,7 @@ class IntegratorSettings:
 
     order: int = 8  # at h = 15 s orders 8–14 err alike (0.33–0.5 m/day, degree 100): see benchmark
     max_step_s: float = 15.0
+    corrector_degree: int = 4  # split second evaluation (integrator.py); −1 = full PECE
     startup_substeps: int = 32
     threads: int = 2
     chunk_steps: int = 2160
@@ -184,6 +185,7 @@ def propagate(
                 fm,
                 out_r,
                 out_v,
+                settings.corrector_degree,
             )
             step += n
             report(group, step)

@@ -38,10 +38,8 @@ class HarmonicsModel:
     gm_km3_s2: float
     ref_radius_km: float
     degree: int
-    c_nm: np.ndarray
-    s_nm: np.ndarray
     rec: np.ndarray  # (degree+2, degree+2, 2): a_nm, b_nm
-    acc: np.ndarray  # (degree+1, degree+1, 3): k1, k2, k3
+    coef: np.ndarray  # (degree+1 [m], degree+1 [n], 6): the k-factors times C̄, S̄
 
     @classmethod
     def from_field(cls, field: GravityField) -> HarmonicsModel:
@@ -50,10 +48,8 @@ class HarmonicsModel:
             field.gm_km3_s2,
             field.ref_radius_km,
             n_max,
-            np.ascontiguousarray(field.c_nm),
-            np.ascontiguousarray(field.s_nm),
             _recursion_factors(n_max + 1),
-            _acceleration_factors(n_max),
+            _term_coefficients(_acceleration_factors(n_max), field.c_nm, field.s_nm),
         )
 
 
@@ -67,6 +63,22 @@ def _recursion_factors(n_max: int) -> np.ndarray:
                     (2 * n + 1) * (n + m - 1) * (n - m - 1) / ((2 * n - 3) * (n + m) * (n - m))
                 )
     return out
+
+
+def _term_coefficients(acc: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Per (m, n): A = ½k¹C̄, B = ½k¹S̄, C = ½k²C̄, D = ½k²S̄, E = k³C̄, F = k³S̄ (for m = 0:
+    A = k¹C̄, E = k³C̄, the rest 0), so each term costs four products per component:
+    ẍ += −(A V̄⁺ + B W̄⁺) + (C V̄⁻ + D W̄⁻), ÿ += −(A W̄⁺ − B V̄⁺) − (C W̄⁻ − D V̄⁻),
+    z̈ −= E V̄⁰ + F W̄⁰, with ⁺, ⁻, ⁰ the columns m + 1, m − 1, m of row n + 1."""
+    k1, k2, k3 = acc[..., 0].T, acc[..., 1].T, acc[..., 2].T  # now indexed [m, n]
+    ct, st = c.T, s.T
+    half = np.where(np.arange(c.shape[0])[:, None] == 0, 1.0, 0.5)
+    out = np.stack(
+        [half * k1 * ct, half * k1 * st, 0.5 * k2 * ct, 0.5 * k2 * st, k3 * ct, k3 * st], axis=-1
+    )
+    out[0, :, 1:4] = 0.0
+    out[0, :, 5] = 0.0
+    return np.ascontiguousarray(out)
 
 
 def _acceleration_factors(n_max: int) -> np.ndarray:
@@ -83,16 +95,14 @@ def _acceleration_factors(n_max: int) -> np.ndarray:
     return out
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def harmonics_kernel(
     r_pa_km: np.ndarray,
     gm: float,
     ref_r: float,
     degree: int,
-    c_nm: np.ndarray,
-    s_nm: np.ndarray,
     rec: np.ndarray,
-    acc: np.ndarray,
+    coef: np.ndarray,
     v: np.ndarray,
     w: np.ndarray,
     out: np.ndarray,
@@ -138,28 +148,25 @@ def harmonics_kernel(
     # Summed m-major (column by column), in the very order of harmonics_batch_kernel, so the two
     # kernels agree to the last bit and results do not depend on how satellites are batched.
     for n in range(2, degree + 1):
-        c = c_nm[n, 0]
-        ax -= acc[n, 0, 0] * c * v[n + 1, 1]
-        ay -= acc[n, 0, 0] * c * w[n + 1, 1]
-        az -= acc[n, 0, 2] * c * v[n + 1, 0]
+        t = coef[0, n]
+        ax -= t[0] * v[n + 1, 1]
+        ay -= t[0] * w[n + 1, 1]
+        az -= t[4] * v[n + 1, 0]
     for m in range(1, degree + 1):
         for n in range(max(2, m), degree + 1):
-            c = c_nm[n, m]
-            s = s_nm[n, m]
-            k1 = acc[n, m, 0]
-            k2 = acc[n, m, 1]
+            t = coef[m, n]
             vp, wp = v[n + 1, m + 1], w[n + 1, m + 1]
             vm, wm = v[n + 1, m - 1], w[n + 1, m - 1]
-            ax += 0.5 * (-k1 * (c * vp + s * wp) + k2 * (c * vm + s * wm))
-            ay += 0.5 * (-k1 * (c * wp - s * vp) - k2 * (c * wm - s * vm))
-            az -= acc[n, m, 2] * (c * v[n + 1, m] + s * w[n + 1, m])
+            ax += -(t[0] * vp + t[1] * wp) + (t[2] * vm + t[3] * wm)
+            ay += -(t[0] * wp - t[1] * vp) - (t[2] * wm - t[3] * vm)
+            az -= t[4] * v[n + 1, m] + t[5] * w[n + 1, m]
     g = gm / (ref_r * ref_r)
     out[0] += g * ax
     out[1] += g * ay
     out[2] += g * az
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def _column(
     m: int,
     top: int,
@@ -197,16 +204,14 @@ def _column(
             w[n, s] = a * zt[s] * w[n - 1, s] - b * rho2[s] * w[n - 2, s]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def harmonics_batch_kernel(
     r_pa_km: np.ndarray,
     gm: float,
     ref_r: float,
     degree: int,
-    c_nm: np.ndarray,
-    s_nm: np.ndarray,
     rec: np.ndarray,
-    acc: np.ndarray,
+    coef: np.ndarray,
     out: np.ndarray,
 ) -> None:
     """:func:`harmonics_kernel` for (n, 3) positions at once, satellites innermost (SIMD).
@@ -232,11 +237,12 @@ def harmonics_batch_kernel(
         rho2[s] = ref_r * ref_r / r2
     if degree < 2:
         return
-    cols_v = np.zeros((3, top + 1, ns))
-    cols_w = np.zeros((3, top + 1, ns))
+    cols_v = np.empty((3, top + 1, ns))  # every entry read is written first
+    cols_w = np.empty((3, top + 1, ns))
     for s in range(ns):
         r2 = r_pa_km[s, 0] ** 2 + r_pa_km[s, 1] ** 2 + r_pa_km[s, 2] ** 2
         cols_v[1, 0, s] = ref_r / np.sqrt(r2)
+        cols_w[1, 0, s] = 0.0
     _column(0, top, xt, yt, zt, rho2, rec, cols_v[0], cols_w[0], cols_v[1], cols_w[1])
     _column(1, top, xt, yt, zt, rho2, rec, cols_v[1], cols_w[1], cols_v[2], cols_w[2])
     ax = np.zeros(ns)
@@ -247,28 +253,23 @@ def harmonics_batch_kernel(
         vm, wm = cols_v[lo], cols_w[lo]
         v0, w0 = cols_v[mid], cols_w[mid]
         vp, wp = cols_v[hi], cols_w[hi]
-        for n in range(max(2, m), degree + 1):
-            c = c_nm[n, m]
-            sn = s_nm[n, m]
-            k1 = acc[n, m, 0]
-            k2 = acc[n, m, 1]
-            k3 = acc[n, m, 2]
-            if m == 0:
+        if m == 0:
+            for n in range(2, degree + 1):
+                t0, t4 = coef[0, n, 0], coef[0, n, 4]
                 for s in range(ns):
-                    ax[s] -= k1 * c * vp[n + 1, s]
-                    ay[s] -= k1 * c * wp[n + 1, s]
-                    az[s] -= k3 * c * v0[n + 1, s]
-            else:
+                    ax[s] -= t0 * vp[n + 1, s]
+                    ay[s] -= t0 * wp[n + 1, s]
+                    az[s] -= t4 * v0[n + 1, s]
+        else:
+            for n in range(max(2, m), degree + 1):
+                t0, t1, t2 = coef[m, n, 0], coef[m, n, 1], coef[m, n, 2]
+                t3, t4, t5 = coef[m, n, 3], coef[m, n, 4], coef[m, n, 5]
                 for s in range(ns):
-                    ax[s] += 0.5 * (
-                        -k1 * (c * vp[n + 1, s] + sn * wp[n + 1, s])
-                        + k2 * (c * vm[n + 1, s] + sn * wm[n + 1, s])
-                    )
-                    ay[s] += 0.5 * (
-                        -k1 * (c * wp[n + 1, s] - sn * vp[n + 1, s])
-                        - k2 * (c * wm[n + 1, s] - sn * vm[n + 1, s])
-                    )
-                    az[s] -= k3 * (c * v0[n + 1, s] + sn * w0[n + 1, s])
+                    a_p, b_p = vp[n + 1, s], wp[n + 1, s]
+                    a_m, b_m = vm[n + 1, s], wm[n + 1, s]
+                    ax[s] += -(t0 * a_p + t1 * b_p) + (t2 * a_m + t3 * b_m)
+                    ay[s] += -(t0 * b_p - t1 * a_p) - (t2 * b_m - t3 * a_m)
+                    az[s] -= t4 * v0[n + 1, s] + t5 * w0[n + 1, s]
         if m + 2 <= top:
             lo, mid, hi = mid, hi, lo
             _column(
@@ -295,10 +296,8 @@ def acceleration_km_s2(model: HarmonicsModel, r_pa_km: np.ndarray) -> np.ndarray
             model.gm_km3_s2,
             model.ref_radius_km,
             model.degree,
-            model.c_nm,
-            model.s_nm,
             model.rec,
-            model.acc,
+            model.coef,
             v,
             w,
             out[k],

@@ -69,7 +69,8 @@ class ForceModel:
 
 
 def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
-    """The plain-array tuple the compiled kernels take (see ``_accelerations``)."""
+    """The plain-array tuple the compiled kernels take: (GM, R, degree, rec, coef, table t0,
+    table step, Earth, Sun, lunar angles, term flags, Cr·A/m)."""
     harm = HarmonicsModel.from_field(load_field(model.gravity_field, model.degree, model.order))
     flags = np.array(
         [
@@ -84,10 +85,8 @@ def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
         harm.gm_km3_s2,
         harm.ref_radius_km,
         harm.degree,
-        harm.c_nm,
-        harm.s_nm,
         harm.rec,
-        harm.acc,
+        harm.coef,
         table.t0_tdb_s,
         table.step_s,
         table.earth,
@@ -99,34 +98,20 @@ def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
 
 
 @njit(cache=True, nogil=True)
-def accelerations_kernel(
-    t: float, r: np.ndarray, alive: np.ndarray, fm: tuple, out: np.ndarray
-) -> None:
-    """Total acceleration (km/s², MOON_ICRF) at TDB ``t`` for (n, 3) positions ``r``."""
-    (
-        gm,
-        ref_r,
-        degree,
-        c_nm,
-        s_nm,
-        rec,
-        acc,
-        t0,
-        step,
-        earth_tab,
-        sun_tab,
-        ang_tab,
-        flags,
-        cram,
-    ) = fm
-    r_earth = np.empty(3)
-    r_sun = np.empty(3)
+def _pa_from_icrf(t: float, fm: tuple) -> np.ndarray:
     ang = np.empty(3)
-    hermite_eval(t0, step, earth_tab, t, r_earth)
-    hermite_eval(t0, step, sun_tab, t, r_sun)
-    hermite_eval(t0, step, ang_tab, t, ang)
+    hermite_eval(fm[5], fm[6], fm[9], t, ang)
     m = np.empty((3, 3))
     pa_matrix_kernel(ang[0], ang[1], ang[2], m)
+    return m
+
+
+@njit(cache=True, nogil=True)
+def _gravity(
+    m: np.ndarray, r: np.ndarray, alive: np.ndarray, fm: tuple, degree: int, out: np.ndarray
+) -> None:
+    """Point mass + harmonics to ``degree`` (km/s², MOON_ICRF); zero for dead satellites."""
+    gm, ref_r, rec, coef = fm[0], fm[1], fm[3], fm[4]
     n = r.shape[0]
     r_pa = np.empty((n, 3))
     a_pa = np.empty((n, 3))
@@ -134,21 +119,44 @@ def accelerations_kernel(
         for i in range(3):
             r_pa[k, i] = m[i, 0] * r[k, 0] + m[i, 1] * r[k, 1] + m[i, 2] * r[k, 2]
     if n >= _BATCH_MIN:
-        harmonics_batch_kernel(r_pa, gm, ref_r, degree, c_nm, s_nm, rec, acc, a_pa)
+        harmonics_batch_kernel(r_pa, gm, ref_r, degree, rec, coef, a_pa)
     else:
         size = degree + 3
         v = np.empty((size, size))
         w = np.empty((size, size))
         for k in range(n):
-            harmonics_kernel(r_pa[k], gm, ref_r, degree, c_nm, s_nm, rec, acc, v, w, a_pa[k])
+            harmonics_kernel(r_pa[k], gm, ref_r, degree, rec, coef, v, w, a_pa[k])
     for k in range(n):
-        if not alive[k]:
-            out[k, 0] = 0.0
-            out[k, 1] = 0.0
-            out[k, 2] = 0.0
-            continue
         for i in range(3):
-            out[k, i] = m[0, i] * a_pa[k, 0] + m[1, i] * a_pa[k, 1] + m[2, i] * a_pa[k, 2]
+            out[k, i] = (
+                m[0, i] * a_pa[k, 0] + m[1, i] * a_pa[k, 1] + m[2, i] * a_pa[k, 2]
+                if alive[k]
+                else 0.0
+            )
+
+
+@njit(cache=True, nogil=True)
+def gravity_kernel(
+    t: float, r: np.ndarray, alive: np.ndarray, fm: tuple, degree: int, out: np.ndarray
+) -> None:
+    """Lunar gravity alone, truncated at ``degree`` ≤ the model's (km/s², MOON_ICRF)."""
+    _gravity(_pa_from_icrf(t, fm), r, alive, fm, min(degree, fm[2]), out)
+
+
+@njit(cache=True, nogil=True)
+def accelerations_kernel(
+    t: float, r: np.ndarray, alive: np.ndarray, fm: tuple, out: np.ndarray
+) -> None:
+    """Total acceleration (km/s², MOON_ICRF) at TDB ``t`` for (n, 3) positions ``r``."""
+    t0, step, earth_tab, sun_tab, flags, cram = fm[5], fm[6], fm[7], fm[8], fm[10], fm[11]
+    r_earth = np.empty(3)
+    r_sun = np.empty(3)
+    hermite_eval(t0, step, earth_tab, t, r_earth)
+    hermite_eval(t0, step, sun_tab, t, r_sun)
+    _gravity(_pa_from_icrf(t, fm), r, alive, fm, fm[2], out)
+    for k in range(r.shape[0]):
+        if not alive[k]:
+            continue
         rk = r[k]
         ok = out[k]
         if flags[0]:

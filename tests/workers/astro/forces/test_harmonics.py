@@ -100,10 +100,8 @@ def test_batch_kernel_equals_scalar_kernel_bit_for_bit():
         model.gm_km3_s2,
         model.ref_radius_km,
         model.degree,
-        model.c_nm,
-        model.s_nm,
         model.rec,
-        model.acc,
+        model.coef,
         out,
     )
     assert np.array_equal(out, acceleration_km_s2(model, r))  # bit for bit

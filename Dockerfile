@@ -1,0 +1,25 @@
+# LunarBeam service image: slim Python, non-root, numba kernels compiled at build time.
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_NO_CACHE_DIR=1 \
+    NUMBA_CACHE_DIR=/home/lunarbeam/.cache/numba \
+    LUNARBEAM_DATABASE_URL=sqlite:////data/lunarbeam.db
+
+RUN useradd --create-home --uid 1000 lunarbeam && mkdir /data && chown lunarbeam /data
+WORKDIR /app
+COPY pyproject.toml README.md ./
+COPY service ./service
+COPY workers ./workers
+COPY migrations ./migrations
+RUN pip install .
+
+USER lunarbeam
+# Warm the numba cache: a two-sample scenario compiles every kernel once, into the image.
+RUN echo '{"preset": "paper-40-quad", "overrides": {"samples": 2}}' > /tmp/warm.json \
+    && lunarbeam run /tmp/warm.json --json > /dev/null && rm /tmp/warm.json
+
+VOLUME ["/data"]
+EXPOSE 8000
+CMD ["lunarbeam", "serve", "--host", "0.0.0.0", "--port", "8000"]

@@ -1,0 +1,1401 @@
+openapi: 3.1.0
+info:
+  title: LunarBeam
+  description: 'Laser power beaming from low-lunar-orbit constellations to a rover at the lunar
+
+    south pole. Submit a scenario (a preset or a full spec), poll it, then read its summary, time
+
+    series, access windows and ephemerides. Units are in the field names; efficiencies and rates
+
+    are fractions 0…1; times are UTC ISO 8601 with Z (ephemerides: TDB).'
+  version: 0.1.0
+paths:
+  /v1/scenarios:
+    post:
+      tags:
+      - scenarios
+      summary: Create Scenario
+      description: 'Submit a full scenario spec, or a preset with a JSON Merge Patch of overrides.
+
+
+        Answers 202 with the scenario''s id and a ``Location`` header; poll that URL until
+
+        ``status`` is ``succeeded``, then fetch ``/summary`` and ``/timeseries``.'
+      operationId: create_scenario_v1_scenarios_post
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              anyOf:
+              - $ref: '#/components/schemas/ScenarioSpec'
+              - $ref: '#/components/schemas/PresetRequest'
+              title: Body
+            examples:
+              preset:
+                summary: The benchmark preset, one day
+                value:
+                  preset: paper-40-quad
+                  overrides:
+                    samples: 1440
+              elements:
+                summary: One satellite from elements, 6 hours
+                value:
+                  name: one sat
+                  samples: 360
+                  satellites:
+                    elements:
+                    - a_km: 1837.4
+                      i_deg: 90.0
+      responses:
+        '202':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ScenarioAccepted'
+        '422':
+          description: invalid scenario (problem+json)
+        '413':
+          description: body too large
+    get:
+      tags:
+      - scenarios
+      summary: List Scenarios
+      description: Scenarios, newest first; follow ``next_cursor`` for more.
+      operationId: list_scenarios_v1_scenarios_get
+      parameters:
+      - name: status
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            pattern: ^(queued|running|succeeded|failed|cancelled)$
+          - type: 'null'
+          title: Status
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 200
+          minimum: 1
+          default: 50
+          title: Limit
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 200
+          - type: 'null'
+          title: Cursor
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ScenarioPage'
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}:
+    get:
+      tags:
+      - scenarios
+      summary: Get Scenario
+      description: Status, progress (0…1), stage, timestamps, error and the resolved spec.
+      operationId: get_scenario_v1_scenarios__scenario_id__get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ScenarioPublic'
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+    delete:
+      tags:
+      - scenarios
+      summary: Delete Scenario
+      description: Cancel a queued or running scenario; delete a finished one with its results.
+      operationId: delete_scenario_v1_scenarios__scenario_id__delete
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                type: object
+                additionalProperties:
+                  type: string
+                title: Response Delete Scenario V1 Scenarios  Scenario Id  Delete
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/summary:
+    get:
+      tags:
+      - results
+      summary: Get Summary
+      description: 'The metrics of DESIGN.md §5: access, handovers, per-panel power and efficiency.'
+      operationId: get_summary_v1_scenarios__scenario_id__summary_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SummaryPublic'
+        '409':
+          description: scenario not finished (problem+json)
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/timeseries:
+    get:
+      tags:
+      - results
+      summary: Get Timeseries
+      description: 'Columnar samples ``{"time": [...], "<field>": [...]}``; ``text/csv`` by ``Accept``
+
+        or ``format=csv``. Unlinked samples have ``selected_satellite`` 0 and zero range/power.'
+      operationId: get_timeseries_v1_scenarios__scenario_id__timeseries_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      - name: start
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: first instant, UTC
+          title: Start
+        description: first instant, UTC
+      - name: end
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: last instant (inclusive), UTC
+          title: End
+        description: last instant (inclusive), UTC
+      - name: stride
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 1000000
+          minimum: 1
+          default: 1
+          title: Stride
+      - name: fields
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          description: comma-separated; default all
+          title: Fields
+        description: comma-separated; default all
+      - name: format
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - json
+            - csv
+            type: string
+          - type: 'null'
+          title: Format
+      responses:
+        '200':
+          description: columnar JSON or CSV
+          content:
+            application/json:
+              schema:
+                type: string
+            text/csv: {}
+        '409':
+          description: scenario not finished
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/access:
+    get:
+      tags:
+      - results
+      summary: Get Access
+      description: 'Per-satellite visibility windows: first and last visible sample, duration, max
+
+        elevation.'
+      operationId: get_access_v1_scenarios__scenario_id__access_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/AccessWindowPublic'
+                title: Response Get Access V1 Scenarios  Scenario Id  Access Get
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/satellites/{n}/ephemeris:
+    get:
+      tags:
+      - results
+      summary: Get Ephemeris
+      description: 'Satellite ``n`` (from 1): MOON_ICRF positions (km) and velocities (km/s) on the grid.'
+      operationId: get_ephemeris_v1_scenarios__scenario_id__satellites__n__ephemeris_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      - name: n
+        in: path
+        required: true
+        schema:
+          type: integer
+          title: N
+      - name: format
+        in: query
+        required: false
+        schema:
+          enum:
+          - json
+          - oem
+          type: string
+          default: json
+          title: Format
+      - name: stride
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 1000000
+          minimum: 1
+          default: 1
+          title: Stride
+      responses:
+        '200':
+          description: JSON, or CCSDS OEM 2.0 KVN with format=oem
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/EphemerisPublic'
+            text/plain: {}
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/presets:
+    get:
+      tags:
+      - presets
+      summary: List Presets
+      description: Every preset with its full resolved spec.
+      operationId: list_presets_v1_presets_get
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                items:
+                  $ref: '#/components/schemas/PresetPublic'
+                type: array
+                title: Response List Presets V1 Presets Get
+  /v1/presets/{name}:
+    get:
+      tags:
+      - presets
+      summary: Get Preset
+      operationId: get_preset_v1_presets__name__get
+      parameters:
+      - name: name
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Name
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PresetPublic'
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /healthz:
+    get:
+      tags:
+      - operations
+      summary: Healthz
+      description: The process is alive.
+      operationId: healthz_healthz_get
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                additionalProperties:
+                  type: string
+                type: object
+                title: Response Healthz Healthz Get
+  /readyz:
+    get:
+      tags:
+      - operations
+      summary: Readyz
+      description: The database answers and its schema is at the latest migration.
+      operationId: readyz_readyz_get
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                additionalProperties:
+                  type: string
+                type: object
+                title: Response Readyz Readyz Get
+        '503':
+          description: database down or schema behind
+  /metrics:
+    get:
+      tags:
+      - operations
+      summary: Metrics
+      description: 'Prometheus text exposition: requests, latency, queue depth, task durations.'
+      operationId: metrics_metrics_get
+      responses:
+        '200':
+          description: Successful Response
+components:
+  schemas:
+    AccessPublic:
+      properties:
+        accessible_samples:
+          type: integer
+          title: Accessible Samples
+        access_rate:
+          type: number
+          title: Access Rate
+          description: fraction 0…1 of samples with a satellite linked
+        los_loss_minutes:
+          type: number
+          title: Los Loss Minutes
+        longest_outage_minutes:
+          type: number
+          title: Longest Outage Minutes
+      type: object
+      required:
+      - accessible_samples
+      - access_rate
+      - los_loss_minutes
+      - longest_outage_minutes
+      title: AccessPublic
+    AccessWindowPublic:
+      properties:
+        satellite:
+          type: integer
+          title: Satellite
+        start:
+          type: string
+          format: date-time
+          title: Start
+        end:
+          type: string
+          format: date-time
+          title: End
+        duration_s:
+          type: number
+          title: Duration S
+        max_elevation_deg:
+          type: number
+          title: Max Elevation Deg
+      type: object
+      required:
+      - satellite
+      - start
+      - end
+      - duration_s
+      - max_elevation_deg
+      title: AccessWindowPublic
+    Albedo:
+      properties:
+        enabled:
+          type: boolean
+          title: Enabled
+          default: false
+      additionalProperties: false
+      type: object
+      title: Albedo
+    BatteryPublic:
+      properties:
+        panel:
+          type: string
+          title: Panel
+        min_soc:
+          type: number
+          title: Min Soc
+        minutes_at_empty:
+          type: number
+          title: Minutes At Empty
+      type: object
+      required:
+      - panel
+      - min_soc
+      - minutes_at_empty
+      title: BatteryPublic
+    BatterySpec:
+      properties:
+        load_w:
+          type: number
+          maximum: 1000000.0
+          minimum: 0.0
+          title: Load W
+        capacity_wh:
+          type: number
+          maximum: 100000000.0
+          exclusiveMinimum: 0.0
+          title: Capacity Wh
+        initial_soc:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Initial Soc
+          default: 1.0
+        charge_efficiency:
+          type: number
+          maximum: 1.0
+          exclusiveMinimum: 0.0
+          title: Charge Efficiency
+          default: 0.95
+      additionalProperties: false
+      type: object
+      required:
+      - load_w
+      - capacity_wh
+      title: BatterySpec
+    ElementsSpec:
+      properties:
+        frame:
+          type: string
+          enum:
+          - MOON_J2000_EQ
+          - MOON_ICRF
+          title: Frame
+          default: MOON_J2000_EQ
+        a_km:
+          type: number
+          maximum: 100000.0
+          exclusiveMinimum: 1737.4
+          title: A Km
+          description: semi-major axis, km
+          default: 1837.4
+        e:
+          type: number
+          exclusiveMaximum: 1.0
+          minimum: 0.0
+          title: E
+          description: eccentricity
+          default: 0.0
+        i_deg:
+          type: number
+          maximum: 180.0
+          minimum: 0.0
+          title: I Deg
+          description: inclination, deg
+          default: 90.0
+        argp_deg:
+          type: number
+          maximum: 360.0
+          minimum: -360.0
+          title: Argp Deg
+          description: argument of periapsis, deg
+          default: 0.0
+        raan_deg:
+          type: number
+          maximum: 360.0
+          minimum: -360.0
+          title: Raan Deg
+          default: 0.0
+        ta_deg:
+          type: number
+          maximum: 360.0
+          minimum: -360.0
+          title: Ta Deg
+          default: 0.0
+      additionalProperties: false
+      type: object
+      title: ElementsSpec
+      description: One satellite's osculating elements at the scenario epoch.
+    EphemerisPublic:
+      properties:
+        satellite:
+          type: integer
+          title: Satellite
+        frame:
+          type: string
+          const: MOON_ICRF
+          title: Frame
+          default: MOON_ICRF
+        time:
+          items:
+            type: string
+          type: array
+          title: Time
+        r_km:
+          items:
+            items:
+              type: number
+            type: array
+          type: array
+          title: R Km
+        v_km_s:
+          items:
+            items:
+              type: number
+            type: array
+          type: array
+          title: V Km S
+        impact_time:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Impact Time
+      type: object
+      required:
+      - satellite
+      - time
+      - r_km
+      - v_km_s
+      - impact_time
+      title: EphemerisPublic
+    ForceModelSpec:
+      properties:
+        gravity:
+          $ref: '#/components/schemas/Gravity'
+        third_bodies:
+          items:
+            type: string
+            enum:
+            - earth
+            - sun
+          type: array
+          title: Third Bodies
+        srp:
+          $ref: '#/components/schemas/Srp'
+        albedo:
+          $ref: '#/components/schemas/Albedo'
+        integrator:
+          $ref: '#/components/schemas/Integrator'
+      additionalProperties: false
+      type: object
+      title: ForceModelSpec
+    Gravity:
+      properties:
+        field:
+          type: string
+          const: GRGM1200A
+          title: Field
+          default: GRGM1200A
+        degree:
+          type: integer
+          maximum: 200.0
+          minimum: 0.0
+          title: Degree
+          default: 100
+        order:
+          type: integer
+          maximum: 200.0
+          minimum: 0.0
+          title: Order
+          default: 100
+      additionalProperties: false
+      type: object
+      title: Gravity
+    HTTPValidationError:
+      properties:
+        detail:
+          items:
+            $ref: '#/components/schemas/ValidationError'
+          type: array
+          title: Detail
+      type: object
+      title: HTTPValidationError
+    HorizonPoint:
+      properties:
+        azimuth_deg:
+          type: number
+          maximum: 360.0
+          minimum: 0.0
+          title: Azimuth Deg
+        elevation_deg:
+          type: number
+          maximum: 90.0
+          minimum: -10.0
+          title: Elevation Deg
+      additionalProperties: false
+      type: object
+      required:
+      - azimuth_deg
+      - elevation_deg
+      title: HorizonPoint
+    Integrator:
+      properties:
+        max_step_s:
+          type: number
+          maximum: 120.0
+          minimum: 0.5
+          title: Max Step S
+          description: largest ABM step, s
+          default: 15.0
+      additionalProperties: false
+      type: object
+      title: Integrator
+    LinkSpec:
+      properties:
+        transmit_power_w:
+          type: number
+          maximum: 10000000.0
+          exclusiveMinimum: 0.0
+          title: Transmit Power W
+          default: 1000.0
+        wavelength_nm:
+          type: number
+          maximum: 20000.0
+          minimum: 200.0
+          title: Wavelength Nm
+          default: 1064.0
+        laser_efficiency:
+          type: number
+          maximum: 1.0
+          exclusiveMinimum: 0.0
+          title: Laser Efficiency
+          default: 0.51
+        tx_aperture_m:
+          type: number
+          maximum: 10.0
+          exclusiveMinimum: 0.0
+          title: Tx Aperture M
+          default: 0.3
+        misalignment_factor:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Misalignment Factor
+          default: 1.0
+        pointing_jitter_urad:
+          type: number
+          maximum: 10000.0
+          minimum: 0.0
+          title: Pointing Jitter Urad
+          default: 0.0
+      additionalProperties: false
+      type: object
+      title: LinkSpec
+    PanelPublic:
+      properties:
+        mean_harvested_power_w:
+          type: number
+          title: Mean Harvested Power W
+        mean_efficiency:
+          type: number
+          title: Mean Efficiency
+          description: fraction 0…1; unlinked samples count as 0
+        min_efficiency_linked:
+          type: number
+          title: Min Efficiency Linked
+        max_efficiency_linked:
+          type: number
+          title: Max Efficiency Linked
+        energy_wh:
+          type: number
+          title: Energy Wh
+      type: object
+      required:
+      - mean_harvested_power_w
+      - mean_efficiency
+      - min_efficiency_linked
+      - max_efficiency_linked
+      - energy_wh
+      title: PanelPublic
+    PresetPublic:
+      properties:
+        name:
+          type: string
+          title: Name
+        description:
+          type: string
+          title: Description
+        spec:
+          additionalProperties: true
+          type: object
+          title: Spec
+      type: object
+      required:
+      - name
+      - description
+      - spec
+      title: PresetPublic
+    PresetRequest:
+      properties:
+        preset:
+          type: string
+          title: Preset
+          description: one of GET /v1/presets
+        overrides:
+          additionalProperties: true
+          type: object
+          title: Overrides
+          description: 'merge patch: objects merge, null removes a key'
+      additionalProperties: false
+      type: object
+      required:
+      - preset
+      title: PresetRequest
+      description: A preset by name, with an optional JSON Merge Patch (RFC 7396) applied to it.
+      examples:
+      - overrides:
+          samples: 1440
+        preset: paper-40-quad
+    ReceiverSpec:
+      properties:
+        diameter_m:
+          type: number
+          maximum: 100.0
+          exclusiveMinimum: 0.0
+          title: Diameter M
+          default: 2.0
+        cell_efficiency:
+          type: number
+          maximum: 1.0
+          exclusiveMinimum: 0.0
+          title: Cell Efficiency
+          default: 0.689
+      additionalProperties: false
+      type: object
+      title: ReceiverSpec
+    Satellites:
+      properties:
+        elements:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/ElementsSpec'
+            type: array
+            maxItems: 1000
+            minItems: 1
+          - type: 'null'
+          title: Elements
+        constellation:
+          anyOf:
+          - oneOf:
+            - $ref: '#/components/schemas/StudyConstellation'
+            - $ref: '#/components/schemas/WalkerConstellation'
+            discriminator:
+              propertyName: kind
+              mapping:
+                study: '#/components/schemas/StudyConstellation'
+                walker: '#/components/schemas/WalkerConstellation'
+          - type: 'null'
+          title: Constellation
+      additionalProperties: false
+      type: object
+      title: Satellites
+      description: Exactly one of ``elements`` or ``constellation``.
+    ScenarioAccepted:
+      properties:
+        id:
+          type: string
+          title: Id
+        status:
+          type: string
+          enum:
+          - queued
+          - running
+          - succeeded
+          - failed
+          - cancelled
+          title: Status
+        links:
+          additionalProperties:
+            type: string
+          type: object
+          title: Links
+      type: object
+      required:
+      - id
+      - status
+      - links
+      title: ScenarioAccepted
+    ScenarioPage:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/ScenarioPublic'
+          type: array
+          title: Data
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+          description: pass as ?cursor= for the next page
+      type: object
+      required:
+      - data
+      - next_cursor
+      title: ScenarioPage
+    ScenarioPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        name:
+          type: string
+          title: Name
+        status:
+          type: string
+          enum:
+          - queued
+          - running
+          - succeeded
+          - failed
+          - cancelled
+          title: Status
+        stage:
+          type: string
+          title: Stage
+        progress:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Progress
+          description: fraction 0…1
+        error:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Error
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        started_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Started At
+        finished_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Finished At
+        software_version:
+          type: string
+          title: Software Version
+        data_files:
+          items:
+            additionalProperties:
+              type: string
+            type: object
+          type: array
+          title: Data Files
+          description: name and SHA-256 of each data file
+        spec:
+          additionalProperties: true
+          type: object
+          title: Spec
+          description: the full resolved scenario
+        links:
+          additionalProperties:
+            type: string
+          type: object
+          title: Links
+      type: object
+      required:
+      - id
+      - name
+      - status
+      - stage
+      - progress
+      - error
+      - created_at
+      - started_at
+      - finished_at
+      - software_version
+      - data_files
+      - spec
+      - links
+      title: ScenarioPublic
+    ScenarioSpec:
+      properties:
+        name:
+          type: string
+          maxLength: 200
+          title: Name
+          default: scenario
+        epoch:
+          type: string
+          format: date-time
+          title: Epoch
+          description: first sample, UTC (ISO 8601 with Z)
+          default: '2025-01-01T00:00:00Z'
+        step_s:
+          type: number
+          maximum: 86400.0
+          minimum: 1.0
+          title: Step S
+          default: 60.0
+        samples:
+          anyOf:
+          - type: integer
+            maximum: 1000000.0
+            minimum: 2.0
+          - type: 'null'
+          title: Samples
+        duration_s:
+          anyOf:
+          - type: number
+            maximum: 315576000.0
+            exclusiveMinimum: 0.0
+          - type: 'null'
+          title: Duration S
+          description: 'alternative to samples: window length, s'
+        satellites:
+          $ref: '#/components/schemas/Satellites'
+        force_model:
+          $ref: '#/components/schemas/ForceModelSpec'
+        site:
+          $ref: '#/components/schemas/SiteSpec'
+        link:
+          $ref: '#/components/schemas/LinkSpec'
+        receiver:
+          $ref: '#/components/schemas/ReceiverSpec'
+        panels:
+          items:
+            type: string
+            enum:
+            - tracking
+            - fixed
+          type: array
+          maxItems: 2
+          minItems: 1
+          title: Panels
+        fixed_model:
+          type: string
+          enum:
+          - cosine
+          - projected
+          title: Fixed Model
+          default: cosine
+        selection:
+          $ref: '#/components/schemas/SelectionSpec'
+        battery:
+          anyOf:
+          - $ref: '#/components/schemas/BatterySpec'
+          - type: 'null'
+      additionalProperties: false
+      type: object
+      required:
+      - satellites
+      title: ScenarioSpec
+      description: A full scenario. Every field has a default except the satellites.
+    SelectionSpec:
+      properties:
+        rule:
+          type: string
+          enum:
+          - min_range
+          - max_power
+          title: Rule
+          default: min_range
+        min_dwell_s:
+          type: number
+          maximum: 86400.0
+          minimum: 0.0
+          title: Min Dwell S
+          default: 0.0
+        panel:
+          anyOf:
+          - type: string
+            enum:
+            - tracking
+            - fixed
+          - type: 'null'
+          title: Panel
+          description: 'panel whose power max_power maximises (default: the first listed)'
+      additionalProperties: false
+      type: object
+      title: SelectionSpec
+    SiteSpec:
+      properties:
+        lat_deg:
+          type: number
+          maximum: 90.0
+          minimum: -90.0
+          title: Lat Deg
+          default: -90.0
+        lon_deg:
+          type: number
+          maximum: 360.0
+          minimum: -180.0
+          title: Lon Deg
+          default: 0.0
+        height_m:
+          type: number
+          maximum: 20000.0
+          minimum: -10000.0
+          title: Height M
+          default: 0.0
+        elevation_mask_deg:
+          type: number
+          maximum: 90.0
+          minimum: -10.0
+          title: Elevation Mask Deg
+          default: 0.0
+        terrain_mask:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/HorizonPoint'
+            type: array
+            maxItems: 3600
+            minItems: 2
+          - type: 'null'
+          title: Terrain Mask
+          description: horizon elevation by azimuth (from north through east), MOON_ME
+      additionalProperties: false
+      type: object
+      title: SiteSpec
+    Srp:
+      properties:
+        enabled:
+          type: boolean
+          title: Enabled
+          default: true
+        cr:
+          type: number
+          maximum: 3.0
+          minimum: 0.0
+          title: Cr
+          description: reflectivity coefficient
+          default: 1.3
+        area_m2:
+          type: number
+          maximum: 1000.0
+          minimum: 0.0
+          title: Area M2
+          default: 2.0
+        mass_kg:
+          type: number
+          maximum: 100000.0
+          exclusiveMinimum: 0.0
+          title: Mass Kg
+          default: 200.0
+      additionalProperties: false
+      type: object
+      title: Srp
+    StudyConstellation:
+      properties:
+        frame:
+          type: string
+          enum:
+          - MOON_J2000_EQ
+          - MOON_ICRF
+          title: Frame
+          default: MOON_J2000_EQ
+        a_km:
+          type: number
+          maximum: 100000.0
+          exclusiveMinimum: 1737.4
+          title: A Km
+          description: semi-major axis, km
+          default: 1837.4
+        e:
+          type: number
+          exclusiveMaximum: 1.0
+          minimum: 0.0
+          title: E
+          description: eccentricity
+          default: 0.0
+        i_deg:
+          type: number
+          maximum: 180.0
+          minimum: 0.0
+          title: I Deg
+          description: inclination, deg
+          default: 90.0
+        argp_deg:
+          type: number
+          maximum: 360.0
+          minimum: -360.0
+          title: Argp Deg
+          description: argument of periapsis, deg
+          default: 0.0
+        kind:
+          type: string
+          const: study
+          title: Kind
+          default: study
+        count:
+          type: integer
+          maximum: 1000.0
+          minimum: 1.0
+          title: Count
+          default: 40
+        ta_step_deg:
+          type: number
+          maximum: 360.0
+          minimum: 0.0
+          title: Ta Step Deg
+          default: 9.0
+        raan_deg:
+          items:
+            type: number
+            maximum: 360.0
+            minimum: -360.0
+          type: array
+          maxItems: 1000
+          minItems: 1
+          title: Raan Deg
+      additionalProperties: false
+      type: object
+      title: StudyConstellation
+      description: 'The study''s layout: satellite k at ν = (k−1)·ta_step_deg, plane (k−1) mod P.'
+    SummaryPublic:
+      properties:
+        samples:
+          type: integer
+          title: Samples
+        step_s:
+          type: number
+          title: Step S
+        access:
+          $ref: '#/components/schemas/AccessPublic'
+        handovers:
+          type: integer
+          title: Handovers
+        panels:
+          additionalProperties:
+            $ref: '#/components/schemas/PanelPublic'
+          type: object
+          title: Panels
+        battery:
+          anyOf:
+          - $ref: '#/components/schemas/BatteryPublic'
+          - type: 'null'
+        impacted_satellites:
+          items:
+            type: integer
+          type: array
+          title: Impacted Satellites
+      type: object
+      required:
+      - samples
+      - step_s
+      - access
+      - handovers
+      - panels
+      title: SummaryPublic
+      description: DESIGN.md §5 metrics (fractions, not percent).
+      examples:
+      - access:
+          access_rate: 1.0
+          accessible_samples: 39360
+          longest_outage_minutes: 0.0
+          los_loss_minutes: 0.0
+        handovers: 13000
+        panels:
+          tracking:
+            energy_wh: 228000.0
+            max_efficiency_linked: 0.3514
+            mean_efficiency: 0.349
+            mean_harvested_power_w: 349.0
+            min_efficiency_linked: 0.33
+        samples: 39360
+        step_s: 60.0
+    ValidationError:
+      properties:
+        loc:
+          items:
+            anyOf:
+            - type: string
+            - type: integer
+          type: array
+          title: Location
+        msg:
+          type: string
+          title: Message
+        type:
+          type: string
+          title: Error Type
+        input:
+          title: Input
+        ctx:
+          type: object
+          title: Context
+      type: object
+      required:
+      - loc
+      - msg
+      - type
+      title: ValidationError
+    WalkerConstellation:
+      properties:
+        frame:
+          type: string
+          enum:
+          - MOON_J2000_EQ
+          - MOON_ICRF
+          title: Frame
+          default: MOON_J2000_EQ
+        a_km:
+          type: number
+          maximum: 100000.0
+          exclusiveMinimum: 1737.4
+          title: A Km
+          description: semi-major axis, km
+          default: 1837.4
+        e:
+          type: number
+          exclusiveMaximum: 1.0
+          minimum: 0.0
+          title: E
+          description: eccentricity
+          default: 0.0
+        i_deg:
+          type: number
+          maximum: 180.0
+          minimum: 0.0
+          title: I Deg
+          description: inclination, deg
+          default: 90.0
+        argp_deg:
+          type: number
+          maximum: 360.0
+          minimum: -360.0
+          title: Argp Deg
+          description: argument of periapsis, deg
+          default: 0.0
+        kind:
+          type: string
+          const: walker
+          title: Kind
+        total:
+          type: integer
+          maximum: 1000.0
+          minimum: 1.0
+          title: Total
+        planes:
+          type: integer
+          maximum: 1000.0
+          minimum: 1.0
+          title: Planes
+        phasing:
+          type: integer
+          minimum: 0.0
+          title: Phasing
+          default: 0
+        pattern:
+          type: string
+          enum:
+          - delta
+          - star
+          title: Pattern
+          default: delta
+        raan0_deg:
+          type: number
+          maximum: 360.0
+          minimum: -360.0
+          title: Raan0 Deg
+          default: 0.0
+      additionalProperties: false
+      type: object
+      required:
+      - kind
+      - total
+      - planes
+      title: WalkerConstellation
+      description: Walker T/P/F delta or star pattern.
