@@ -15,23 +15,26 @@ import numpy as np
 
 
 def legendre_normalised(n_max: int, sin_phi: float) -> np.ndarray:
-    """P̄nm(sin φ), shape (n_max+2, n_max+2) (one extra degree and order for derivatives)."""
-    size = n_max + 2
+    """P̄nm(sin φ), shape (n_max+3, n_max+3) (extra degree and order for the derivatives);
+    sectorials by P̄mm = √((2m+1)/(2m))·cos φ·P̄m−1,m−1 (√3 for m = 1), then upward in n,
+    all orders at once: P̄nm = a_nm sin φ P̄n−1,m − b_nm P̄n−2,m."""
+    size = n_max + 3
     cos_phi = np.sqrt(max(0.0, 1.0 - sin_phi * sin_phi))
-    p = np.zeros((size + 1, size + 1))
+    p = np.zeros((size, size))
     p[0, 0] = 1.0
-    for m in range(1, size + 1):
+    for m in range(1, size):
         f = np.sqrt(3.0) if m == 1 else np.sqrt((2 * m + 1) / (2 * m))
         p[m, m] = f * cos_phi * p[m - 1, m - 1]
-    for m in range(size + 1):
-        for n in range(m + 1, size + 1):
+    m = np.arange(size, dtype=float)
+    for n in range(1, size):
+        below = m < n
+        with np.errstate(divide="ignore", invalid="ignore"):
             a = np.sqrt((2 * n + 1) * (2 * n - 1) / ((n - m) * (n + m)))
-            b = 0.0
-            if n - m >= 2:
-                b = np.sqrt(
-                    (2 * n + 1) * (n + m - 1) * (n - m - 1) / ((2 * n - 3) * (n + m) * (n - m))
-                )
-            p[n, m] = a * sin_phi * p[n - 1, m] - (b * p[n - 2, m] if n >= 2 else 0.0)
+            b = np.sqrt((2 * n + 1) * (n + m - 1) * (n - m - 1) / ((2 * n - 3) * (n + m) * (n - m)))
+        a = np.where(below, a, 0.0)
+        b = np.where(below & (n - m >= 2), b, 0.0)
+        prev2 = p[n - 2] if n >= 2 else np.zeros(size)
+        p[n] = np.where(below, a * sin_phi * p[n - 1] - b * prev2, p[n])
     return p
 
 
