@@ -4,6 +4,7 @@ names the field and the bound; valid specs resolve their defaults."""
 from __future__ import annotations
 
 import copy
+import itertools
 
 import pytest
 from pydantic import ValidationError
@@ -38,7 +39,7 @@ def _with(path: tuple, value: object) -> dict:
     """BASE with ``value`` set at ``path`` (dict keys and list indices)."""
     body = copy.deepcopy(BASE)
     node = body
-    for key, nxt in zip(path[:-1], path[1:], strict=True):
+    for key, nxt in itertools.pairwise(path):
         if isinstance(key, int):
             node = node[key]
         else:
