@@ -6,17 +6,20 @@ endpoints do not depend on the physics), then prints
 
 * one day of the time series (1,440 samples, all fields) as JSON: p50/p99 over 200 requests;
 * the whole series (39,360 samples, all fields) as JSON: median and max of 10 requests;
-* 50 concurrent clients polling the scenario's status for 30 s: requests, errors, p50/p99.
+* 50 concurrent clients polling the scenario's status for 30 s, each every 0.5 s (a polling
+  client's pace, started out of phase), then as fast as they can (the server's capacity):
+  requests, errors, p50/p99. The clients share the machine's two cores with the server.
 
 Every request goes to 127.0.0.1 and every loop is bounded in count and time.
 
-    .venv/bin/python benchmarks/service.py [--poll-seconds 30] [--clients 50]
+    .venv/bin/python benchmarks/service.py [--poll-seconds 30] [--clients 50] [--interval 0.5]
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import random
 import statistics
 import sys
 import tempfile
@@ -42,14 +45,19 @@ def _percentile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
 
 
-async def _poll(url: str, clients: int, seconds: float) -> tuple[int, int, list[float]]:
+async def _poll(
+    url: str, clients: int, seconds: float, interval: float
+) -> tuple[int, int, list[float]]:
     latencies: list[float] = []
     errors = 0
     deadline = time.monotonic() + seconds
     async with httpx.AsyncClient(timeout=10.0, limits=httpx.Limits(max_connections=clients)) as c:
 
-        async def one() -> None:
+        async def one(seed: int) -> None:
             nonlocal errors
+            rng = random.Random(seed)
+            if interval:  # clients start out of phase, as independent pollers do
+                await asyncio.sleep(rng.uniform(0.0, interval))
             while time.monotonic() < deadline:
                 t0 = time.perf_counter()
                 try:
@@ -59,8 +67,10 @@ async def _poll(url: str, clients: int, seconds: float) -> tuple[int, int, list[
                 except httpx.HTTPError:
                     errors += 1
                 latencies.append(time.perf_counter() - t0)
+                if interval:
+                    await asyncio.sleep(interval * rng.uniform(0.8, 1.2))
 
-        await asyncio.gather(*(one() for _ in range(clients)))
+        await asyncio.gather(*(one(k) for k in range(clients)))
     return len(latencies), errors, latencies
 
 
@@ -68,6 +78,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--poll-seconds", type=float, default=30.0)
     parser.add_argument("--clients", type=int, default=50)
+    parser.add_argument("--interval", type=float, default=0.5, help="pause between polls, s")
     args = parser.parse_args()
     port = free_port()
     base = f"http://127.0.0.1:{port}"
@@ -117,12 +128,18 @@ def main() -> None:
                 f"{statistics.median(full) * 1000:.0f} ms, max {max(full) * 1000:.0f} ms "
                 f"({len(r.content) / 1e6:.1f} MB)"
             )
-            count, errors, lat = asyncio.run(_poll(status_url, args.clients, args.poll_seconds))
-            print(
-                f"status polling, {args.clients} clients for {args.poll_seconds:.0f} s: "
-                f"{count} requests ({count / args.poll_seconds:.0f}/s), {errors} errors, p50 "
-                f"{_percentile(lat, 0.5) * 1000:.1f} ms, p99 {_percentile(lat, 0.99) * 1000:.1f} ms"
-            )
+            for interval in (args.interval, 0.0):
+                count, errors, lat = asyncio.run(
+                    _poll(status_url, args.clients, args.poll_seconds, interval)
+                )
+                how = f"each every {interval:g} s" if interval else "closed loop, no pause"
+                print(
+                    f"status polling, {args.clients} clients ({how}) for "
+                    f"{args.poll_seconds:.0f} s: {count} requests "
+                    f"({count / args.poll_seconds:.0f}/s), {errors} errors, p50 "
+                    f"{_percentile(lat, 0.5) * 1000:.1f} ms, "
+                    f"p99 {_percentile(lat, 0.99) * 1000:.1f} ms"
+                )
         finally:
             stop(server)
 

@@ -108,7 +108,13 @@ def cmd_serve(args: argparse.Namespace) -> None:
         for _ in range(settings.embedded_workers)
     ]
     try:
-        uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="warning")
+        uvicorn.run(
+            create_app(settings),
+            host=args.host,
+            port=args.port,
+            log_level="warning",
+            access_log=False,
+        )
     finally:
         for proc in workers:
             proc.terminate()

@@ -10,7 +10,7 @@ from fastapi_offline import FastAPIOffline
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.api.errors import install_handlers, problem
-from service.api.metrics import Metrics
+from service.api.metrics import Metrics, MetricsMiddleware
 from service.api.routes import health, presets, results, scenarios
 from service.settings import Settings, get_settings
 from service.store import Store
@@ -91,6 +91,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_handlers(app)
     for router in (scenarios.router, results.router, presets.router, health.router):
         app.include_router(router)
-    app.add_middleware(app.state.metrics.middleware())
+    app.add_middleware(MetricsMiddleware, metrics=app.state.metrics)
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes)
     return app

@@ -5,11 +5,9 @@ from __future__ import annotations
 import time
 
 from prometheus_client import CollectorRegistry, Counter, Gauge, Histogram
-from starlette.middleware.base import BaseHTTPMiddleware
-from starlette.requests import Request
-from starlette.responses import Response
+from starlette.types import ASGIApp, Receive, Scope, Send
 
-__all__ = ["Metrics"]
+__all__ = ["Metrics", "MetricsMiddleware"]
 
 
 class Metrics:
@@ -38,17 +36,29 @@ class Metrics:
             registry=self.registry,
         )
 
-    def middleware(self) -> type[BaseHTTPMiddleware]:
-        metrics = self
 
-        class _Middleware(BaseHTTPMiddleware):
-            async def dispatch(self, request: Request, call_next) -> Response:
-                started = time.perf_counter()
-                response = await call_next(request)
-                route = request.scope.get("route")
-                path = getattr(route, "path", "unmatched")
-                metrics.requests.labels(request.method, path, str(response.status_code)).inc()
-                metrics.latency.labels(request.method, path).observe(time.perf_counter() - started)
-                return response
+class MetricsMiddleware:
+    """Pure ASGI middleware: counts requests and times them by route template."""
 
-        return _Middleware
+    def __init__(self, app: ASGIApp, metrics: Metrics) -> None:
+        self.app, self.metrics = app, metrics
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = time.perf_counter()
+        status = {"code": 500}
+
+        async def send_wrapper(message: dict) -> None:
+            if message["type"] == "http.response.start":
+                status["code"] = message["status"]
+            await send(message)
+
+        try:
+            await self.app(scope, receive, send_wrapper)
+        finally:
+            route = getattr(scope.get("route"), "path", "unmatched")
+            method = scope["method"]
+            self.metrics.requests.labels(method, route, str(status["code"])).inc()
+            self.metrics.latency.labels(method, route).observe(time.perf_counter() - started)

@@ -144,36 +144,38 @@ class ResultStore:
         scenario.status, scenario.stage, scenario.progress = "succeeded", "done", 1.0
         scenario.finished_at = now
 
-    def _result(self, s: Session, scenario_id: str) -> Result:
-        scenario = s.get(Scenario, scenario_id)
-        if scenario is None:
+    @staticmethod
+    def _check_succeeded(s: Session, scenario_id: str) -> None:
+        status = s.scalar(select(Scenario.status).where(Scenario.id == scenario_id))
+        if status is None:
             raise ScenarioNotFound(scenario_id)
-        if scenario.status != "succeeded":
-            raise ResultsNotReady(scenario_id, scenario.status)
-        result = s.get(Result, scenario_id)
-        if result is None:  # succeeded is only ever set together with the result
-            raise ResultsNotReady(scenario_id, scenario.status)
-        return result
+        if status != "succeeded":
+            raise ResultsNotReady(scenario_id, status)
 
     def summary(self, scenario_id: str) -> tuple[dict, list[str]]:
         with self.db.read() as s:
-            r = self._result(s, scenario_id)
-            return r.summary, r.fields
+            self._check_succeeded(s, scenario_id)
+            row = s.execute(
+                select(Result.summary, Result.fields).where(Result.scenario_id == scenario_id)
+            ).one()
+            return row.summary, row.fields
 
     def windows(self, scenario_id: str) -> list[dict]:
         with self.db.read() as s:
-            return self._result(s, scenario_id).windows
+            self._check_succeeded(s, scenario_id)
+            return s.scalar(select(Result.windows).where(Result.scenario_id == scenario_id))
 
     def series(
         self, scenario_id: str, fields: list[str] | None, start: int, stop: int, stride: int
     ) -> dict[str, np.ndarray]:
         """Samples start, start+stride, … < stop of the named fields (all when None)."""
         with self.db.read() as s:
-            result = self._result(s, scenario_id)
-            names = result.fields if fields is None else fields
-            unknown = [f for f in names if f not in result.fields]
+            self._check_succeeded(s, scenario_id)
+            available = s.scalar(select(Result.fields).where(Result.scenario_id == scenario_id))
+            names = available if fields is None else fields
+            unknown = [f for f in names if f not in available]
             if unknown:
-                raise KeyError(f"unknown fields {unknown}; available: {result.fields}")
+                raise KeyError(f"unknown fields {unknown}; available: {available}")
             first, last = start // self.chunk, max(start, stop - 1) // self.chunk
             rows = (
                 s.execute(

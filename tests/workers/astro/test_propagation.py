@@ -56,27 +56,25 @@ def test_j2_secular_rates_against_first_order_theory():
     assert np.polyfit(t, argp, 1)[0] == pytest.approx(argp_rate, rel=0.02)
 
 
-def test_full_model_against_dop853_reference_two_hours():
+def _error_against_dop853_km(degree: int, samples: int, ta_deg: float) -> float:
     from tests.workers.astro.reference_propagator import reference_states
 
-    model = ForceModel(degree=30, order=30)
-    grid = SampleGrid(EPOCH, 60.0, 121)
-    state = _study_state(30.0)
+    model = ForceModel(degree=degree, order=degree)
+    grid = SampleGrid(EPOCH, 60.0, samples)
+    state = _study_state(ta_deg)
     eph = propagate(state, grid, model)
     ref = reference_states(state[0], grid.start_tdb_s, grid.offsets_s, model)
-    assert np.linalg.norm(eph.r_km[0] - ref, axis=1).max() < 0.05 * M_KM
+    return float(np.linalg.norm(eph.r_km[0] - ref, axis=1).max())
+
+
+def test_full_model_against_dop853_reference_two_hours():
+    # Degree 30 + Earth + Sun + SRP for two hours (the degree-100 day is in the slow set).
+    assert _error_against_dop853_km(30, 121, 30.0) < 0.05 * M_KM
 
 
 @pytest.mark.slow
 def test_full_model_degree_100_against_dop853_reference_one_day():
-    from tests.workers.astro.reference_propagator import reference_states
-
-    model = ForceModel(degree=100, order=100)
-    grid = SampleGrid(EPOCH, 60.0, 1441)
-    state = _study_state(0.0)
-    eph = propagate(state, grid, model)
-    ref = reference_states(state[0], grid.start_tdb_s, grid.offsets_s, model)
-    assert np.linalg.norm(eph.r_km[0] - ref, axis=1).max() < 1.0 * M_KM
+    assert _error_against_dop853_km(100, 1441, 0.0) < 1.0 * M_KM
 
 
 @pytest.mark.parametrize(
