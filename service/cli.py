@@ -76,6 +76,35 @@ def cmd_migrate(_: argparse.Namespace) -> None:
     print("database at the latest migration")
 
 
+def cmd_keys(args: argparse.Namespace) -> None:
+    from service.settings import get_settings
+    from service.store import Store
+    from service.store.migrate import upgrade
+
+    settings = get_settings()
+    if settings.is_sqlite:
+        upgrade(settings.database_url)
+    store = Store(settings)
+    try:
+        if args.action == "create":
+            key = store.keys.create(args.name, admin=args.admin)
+            print(
+                f"created key {key.key_id} ({'admin' if args.admin else 'user'}); it is shown "
+                "once, store it now:"
+            )
+            print(key.token)
+        elif args.action == "list":
+            for k in store.keys.list():
+                state = f"revoked {k.revoked_at:%Y-%m-%d}" if k.revoked_at else "active"
+                print(f"{k.id}  {'admin' if k.admin else 'user '}  {state:18s} {k.name}")
+        elif not store.keys.revoke(args.key_id):
+            sys.exit(f"lunarbeam: no key {args.key_id}")
+        else:
+            print(f"revoked {args.key_id}")
+    finally:
+        store.close()
+
+
 def cmd_worker(_: argparse.Namespace) -> None:
     from service.logs import configure_logging
     from service.settings import get_settings
@@ -137,6 +166,14 @@ def main(argv: list[str] | None = None) -> None:
     )
     sub.add_parser("migrate", help="upgrade the database schema").set_defaults(func=cmd_migrate)
     sub.add_parser("presets", help="list the presets").set_defaults(func=cmd_presets)
+    keys = sub.add_parser("keys", help="API keys (LUNARBEAM_AUTH=required)")
+    keys_sub = keys.add_subparsers(dest="action", required=True)
+    create = keys_sub.add_parser("create", help="create a key and print it once")
+    create.add_argument("--name", required=True)
+    create.add_argument("--admin", action="store_true", help="may see every scenario")
+    keys_sub.add_parser("list", help="list keys (never their secrets)")
+    keys_sub.add_parser("revoke", help="revoke a key").add_argument("key_id")
+    keys.set_defaults(func=cmd_keys)
     run = sub.add_parser("run", help="run a scenario in-process and print its summary")
     source = run.add_mutually_exclusive_group(required=True)
     source.add_argument("file", nargs="?", help="JSON: a full spec or {preset, overrides}")

@@ -7,6 +7,7 @@ No other module reads ``os.environ``; the app gets :func:`get_settings` through 
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Literal
 
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -37,6 +38,12 @@ class Settings(BaseSettings):
         4 * 1024**3, ge=0, description="cap of stored ephemerides; LRU eviction"
     )
     series_chunk_samples: int = Field(4096, ge=64)
+    auth: Literal["off", "required"] = Field(
+        "off", description="required: every /v1/scenarios call needs Authorization: Bearer KEY"
+    )
+    max_active_scenarios_per_key: int = Field(20, ge=1, description="queued + running, per key")
+    submissions_per_minute: int = Field(120, ge=1, description="per key; 429 beyond")
+    task_timeout_s: float = Field(6 * 3600.0, gt=0.0, description="one task's longest run")
     log_level: str = "INFO"
 
     @field_validator("database_url")

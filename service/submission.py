@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+import math
 from typing import Any
 
 from pydantic import ValidationError
@@ -11,12 +13,15 @@ from service.api.schemas import PresetRequest
 from service.presets import PRESETS
 from service.settings import Settings
 from service.spec import ScenarioSpec, merge_patch
-from service.store import Store
+from service.store import ANONYMOUS, NewScenario, Principal, Store
+from service.store.db import now_utc
 from service.store.tables import Scenario
 from workers.astro.data import data_manifest
 from workers.satellites import SOFTWARE_VERSION, propagation_keys
 
 __all__ = ["resolve_body", "submit"]
+
+log = logging.getLogger("lunarbeam.api")
 
 
 def resolve_body(body: Any) -> ScenarioSpec:
@@ -71,9 +76,45 @@ def check_limits(spec: ScenarioSpec, settings: Settings) -> None:
         )
 
 
-def submit(store: Store, settings: Settings, spec: ScenarioSpec) -> Scenario:
+def check_rate(store: Store, settings: Settings, principal: Principal) -> None:
+    """Per-key limits: active scenarios and submissions per minute (429 with Retry-After)."""
+    if principal.key_id is None:
+        return
+    active, recent, oldest = store.scenarios.usage(principal.key_id, 60.0)
+    if active >= settings.max_active_scenarios_per_key:
+        raise ProblemError(
+            429,
+            "Too many active scenarios",
+            f"this key has {active} queued or running scenarios, the limit is "
+            f"{settings.max_active_scenarios_per_key}; wait for one to finish",
+            headers={"Retry-After": "30"},
+        )
+    if recent >= settings.submissions_per_minute:
+        wait = 60.0 - (now_utc() - oldest).total_seconds() if oldest else 60.0
+        raise ProblemError(
+            429,
+            "Too many submissions",
+            f"this key submitted {recent} scenarios in the last minute, the "
+            f"limit is {settings.submissions_per_minute}",
+            headers={"Retry-After": str(max(1, math.ceil(wait)))},
+        )
+
+
+def submit(
+    store: Store,
+    settings: Settings,
+    spec: ScenarioSpec,
+    principal: Principal = ANONYMOUS,
+    idempotency: tuple[str, str] | None = None,
+) -> tuple[Scenario, bool]:
+    """Store the scenario (or find the one this Idempotency-Key made); (scenario, created)."""
     check_limits(spec, settings)
-    return store.scenarios.create(
+    if idempotency is not None:
+        existing = store.scenarios.find_idempotent(principal.key_id, *idempotency)
+        if existing is not None:
+            return existing, False
+    check_rate(store, settings, principal)
+    new = NewScenario(
         spec=spec.model_dump(mode="json", exclude_none=True),
         name=spec.name,
         satellite_keys=propagation_keys(spec),
@@ -81,3 +122,15 @@ def submit(store: Store, settings: Settings, spec: ScenarioSpec) -> Scenario:
         software_version=SOFTWARE_VERSION,
         data_manifest=data_manifest(),
     )
+    scenario, created = store.scenarios.create(new, owner=principal.key_id, idempotency=idempotency)
+    if created:
+        log.info(
+            "scenario submitted",
+            extra={
+                "scenario_id": scenario.id,
+                "scenario_name": spec.name,
+                "owner": principal.key_id,
+                "satellites": spec.satellite_count,
+            },
+        )
+    return scenario, created

@@ -3,8 +3,9 @@
 A heartbeat thread renews the lease and publishes progress every ``worker_heartbeat_s``; when
 the store says the lease is lost (the scenario was cancelled, or another worker took over) the
 next progress report raises and the task stops between chunks. SIGTERM/SIGINT finish the
-current chunk, give the task back untouched and exit. Database errors (restart, dropped
-connection) are retried with exponential backoff; the lease protects the task meanwhile.
+current chunk, give the task back untouched and exit. A task running past ``task_timeout_s``
+fails (checked between chunks). Database errors (restart, dropped connection) are retried with
+exponential backoff; the lease protects the task meanwhile.
 """
 
 from __future__ import annotations
@@ -31,6 +32,10 @@ log = logging.getLogger("lunarbeam.worker")
 
 class _Shutdown(Exception):
     pass
+
+
+class TaskTimeout(Exception):
+    """A task ran longer than ``task_timeout_s``."""
 
 
 class Worker:
@@ -85,10 +90,12 @@ class Worker:
                 raise PropagationCancelled("lease lost or scenario cancelled")
             if self.stopping.is_set():
                 raise _Shutdown
+            if time.monotonic() - started > self.settings.task_timeout_s:
+                raise TaskTimeout(f"timed out after {self.settings.task_timeout_s:g} s")
 
+        started = time.monotonic()
         thread = threading.Thread(target=beat, daemon=True)
         thread.start()
-        started = time.monotonic()
         try:
             run_task(self.store, claim, self.worker_id, progress, self.settings.worker_threads)
             log.info(
@@ -108,7 +115,7 @@ class Worker:
         except OperationalError as exc:
             log.warning("database error during task %s: %s", claim.task_id, exc)
             self._retry_fail(claim, f"database error: {exc}", retry=True)
-        except (ValueError, ArithmeticError) as exc:
+        except (ValueError, ArithmeticError, TaskTimeout) as exc:
             self._retry_fail(claim, str(exc), retry=False)
         except Exception as exc:
             log.exception("task %s failed", claim.task_id)

@@ -6,19 +6,27 @@ from service.settings import Settings
 from service.store.database import Database
 from service.store.errors import (
     EphemerisUnavailable,
+    IdempotencyConflict,
     ResultsNotReady,
     ScenarioNotFound,
     StoreError,
 )
+from service.store.keys import ANONYMOUS, KeyStore, NewKey, Principal
 from service.store.queue import Claim, LeaseLost, TaskQueue
 from service.store.results import ResultStore, StoredEphemeris
-from service.store.scenarios import ScenarioPage, ScenarioStore
+from service.store.scenarios import NewScenario, ScenarioPage, ScenarioStore
 
 __all__ = [
+    "ANONYMOUS",
     "Claim",
     "Database",
     "EphemerisUnavailable",
+    "IdempotencyConflict",
+    "KeyStore",
     "LeaseLost",
+    "NewKey",
+    "NewScenario",
+    "Principal",
     "ResultStore",
     "ResultsNotReady",
     "ScenarioNotFound",
@@ -36,6 +44,7 @@ class Store:
         self.settings = settings
         self.db = Database(settings.database_url)
         self.scenarios = ScenarioStore(self.db)
+        self.keys = KeyStore(self.db)
         self.queue = TaskQueue(self.db, settings.worker_lease_s, settings.task_max_attempts)
         self.results = ResultStore(
             self.db, settings.series_chunk_samples, settings.ephemeris_cache_bytes

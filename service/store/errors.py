@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
-__all__ = ["EphemerisUnavailable", "ResultsNotReady", "ScenarioNotFound", "StoreError"]
+__all__ = [
+    "EphemerisUnavailable",
+    "IdempotencyConflict",
+    "ResultsNotReady",
+    "ScenarioNotFound",
+    "StoreError",
+]
 
 
 class StoreError(Exception):
@@ -30,3 +36,11 @@ class ResultsNotReady(StoreError):
 class EphemerisUnavailable(StoreError):
     status = 404
     title = "Ephemeris not available"
+
+
+class IdempotencyConflict(StoreError):
+    status = 409
+    title = "Idempotency key reused"
+
+    def __init__(self, key: str) -> None:
+        super().__init__(f"Idempotency-Key {key!r} was already used with a different request body")

@@ -1,21 +1,28 @@
-"""Scenario records: create (with their tasks), read, list with cursors, cancel, delete."""
+"""Scenario records: create (with their tasks), read, list with cursors, cancel, delete.
+
+Every read and write takes an ``owner``: the id of the API key that must own the scenario,
+or None for no restriction (an admin key, or auth off). A scenario another key owns is
+reported as not found, so nothing leaks about its existence.
+"""
 
 from __future__ import annotations
 
 import base64
 import uuid
 from dataclasses import dataclass
-from datetime import datetime
+from datetime import datetime, timedelta
 from typing import Any
 
-from sqlalchemy import delete, select, tuple_, update
+from sqlalchemy import Select, delete, func, select, tuple_, update
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
 
 from service.store.database import Database
 from service.store.db import now_utc
-from service.store.errors import ScenarioNotFound
-from service.store.tables import EphemerisEntry, Scenario, Task
+from service.store.errors import IdempotencyConflict, ScenarioNotFound
+from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario, Task
 
-__all__ = ["ACTIVE", "ScenarioPage", "ScenarioStore"]
+__all__ = ["ACTIVE", "NewScenario", "ScenarioPage", "ScenarioStore"]
 
 ACTIVE = ("queued", "running")
 
@@ -24,6 +31,18 @@ ACTIVE = ("queued", "running")
 class ScenarioPage:
     data: list[Scenario]
     next_cursor: str | None
+
+
+@dataclass(frozen=True)
+class NewScenario:
+    """What :meth:`ScenarioStore.create` needs besides the owner."""
+
+    spec: dict[str, Any]
+    name: str
+    satellite_keys: list[str]
+    batch_size: int
+    software_version: str
+    data_manifest: list[dict]
 
 
 def _encode_cursor(row: Scenario) -> str:
@@ -40,84 +59,133 @@ def _decode_cursor(cursor: str) -> tuple[datetime, str]:
         raise ValueError("cursor is not one this service issued") from None
 
 
+def _visible(query: Select, owner: str | None) -> Select:
+    return query if owner is None else query.where(Scenario.owner == owner)
+
+
 class ScenarioStore:
     def __init__(self, db: Database) -> None:
         self.db = db
 
     def create(
-        self,
-        *,
-        spec: dict[str, Any],
-        name: str,
-        satellite_keys: list[str],
-        batch_size: int,
-        software_version: str,
-        data_manifest: list[dict],
-    ) -> Scenario:
-        """Store a scenario and its tasks: one propagation task per batch of satellites whose
-        ephemeris is not cached yet, then one analysis task (queued at once if none)."""
-        now = now_utc()
-        with self.db.write() as s:
-            cached = set(
-                s.scalars(
-                    select(EphemerisEntry.key).where(EphemerisEntry.key.in_(set(satellite_keys)))
-                )
-            )
-            for key in cached:
-                s.execute(
-                    update(EphemerisEntry).where(EphemerisEntry.key == key).values(last_used_at=now)
-                )
-            scenario = Scenario(
-                id=str(uuid.uuid4()),
-                name=name,
-                status="queued",
-                stage="queued",
-                progress=0.0,
-                spec=spec,
-                satellite_keys=satellite_keys,
-                software_version=software_version,
-                data_manifest=data_manifest,
-                created_at=now,
-            )
-            s.add(scenario)
-            s.flush()
-            missing, seen = [], set()
-            for i, key in enumerate(satellite_keys):
-                if key not in cached and key not in seen:
-                    missing.append(i)
-                    seen.add(key)
-            for b in range(0, len(missing), batch_size):
-                s.add(
-                    Task(
-                        scenario_id=scenario.id,
-                        kind="propagate",
-                        satellites=missing[b : b + batch_size],
-                        status="queued",
-                        created_at=now,
+        self, new: NewScenario, *, owner: str | None, idempotency: tuple[str, str] | None = None
+    ) -> tuple[Scenario, bool]:
+        """Store a scenario and its tasks; returns (scenario, created).
+
+        One propagation task per batch of satellites whose ephemeris is not cached yet, then
+        one analysis task (queued at once if nothing needs propagating). With
+        ``idempotency = (key, body_sha256)`` a repeat of the same request returns the scenario
+        it created (created False); the same key with another body raises
+        :class:`IdempotencyConflict`.
+        """
+        try:
+            with self.db.write() as s:
+                if idempotency is not None:
+                    existing = self._idempotent(s, owner, *idempotency)
+                    if existing is not None:
+                        return existing, False
+                scenario = self._insert(s, new, owner)
+                if idempotency is not None:
+                    s.add(
+                        IdempotencyRecord(
+                            owner=owner or "",
+                            key=idempotency[0],
+                            request_sha256=idempotency[1],
+                            scenario_id=scenario.id,
+                            created_at=now_utc(),
+                        )
                     )
-                )
+                return scenario, True
+        except IntegrityError:  # the same key raced in from another request: answer as it did
+            if idempotency is None:
+                raise
+            with self.db.read() as s:
+                existing = self._idempotent(s, owner, *idempotency)
+            if existing is None:
+                raise
+            return existing, False
+
+    def find_idempotent(self, owner: str | None, key: str, body_sha256: str) -> Scenario | None:
+        """The scenario an earlier request with this Idempotency-Key created, if any."""
+        with self.db.read() as s:
+            return self._idempotent(s, owner, key, body_sha256)
+
+    def _idempotent(
+        self, s: Session, owner: str | None, key: str, body_sha256: str
+    ) -> Scenario | None:
+        record = s.get(IdempotencyRecord, (owner or "", key))
+        if record is None:
+            return None
+        if record.request_sha256 != body_sha256:
+            raise IdempotencyConflict(key)
+        return s.get(Scenario, record.scenario_id)
+
+    def _insert(self, s: Session, new: NewScenario, owner: str | None) -> Scenario:
+        now = now_utc()
+        keys = new.satellite_keys
+        cached = set(s.scalars(select(EphemerisEntry.key).where(EphemerisEntry.key.in_(set(keys)))))
+        if cached:
+            s.execute(
+                update(EphemerisEntry)
+                .where(EphemerisEntry.key.in_(cached))
+                .values(last_used_at=now)
+            )
+        scenario = Scenario(
+            id=str(uuid.uuid4()),
+            name=new.name,
+            status="queued",
+            stage="queued",
+            progress=0.0,
+            spec=new.spec,
+            satellite_keys=keys,
+            software_version=new.software_version,
+            data_manifest=new.data_manifest,
+            created_at=now,
+            owner=owner,
+        )
+        s.add(scenario)
+        s.flush()
+        missing, seen = [], set()
+        for i, key in enumerate(keys):
+            if key not in cached and key not in seen:
+                missing.append(i)
+                seen.add(key)
+        for b in range(0, len(missing), new.batch_size):
             s.add(
                 Task(
                     scenario_id=scenario.id,
-                    kind="analyse",
-                    satellites=list(range(len(satellite_keys))),
-                    status="waiting" if missing else "queued",
+                    kind="propagate",
+                    satellites=missing[b : b + new.batch_size],
+                    status="queued",
                     created_at=now,
                 )
             )
-            return scenario
+        s.add(
+            Task(
+                scenario_id=scenario.id,
+                kind="analyse",
+                satellites=list(range(len(keys))),
+                status="waiting" if missing else "queued",
+                created_at=now,
+            )
+        )
+        return scenario
 
-    def get(self, scenario_id: str) -> Scenario:
+    def get(self, scenario_id: str, owner: str | None = None) -> Scenario:
         with self.db.read() as s:
-            scenario = s.get(Scenario, scenario_id)
+            scenario = s.scalars(
+                _visible(select(Scenario).where(Scenario.id == scenario_id), owner)
+            ).first()
             if scenario is None:
                 raise ScenarioNotFound(scenario_id)
             return scenario
 
-    def page(self, *, status: str | None, limit: int, cursor: str | None) -> ScenarioPage:
+    def page(
+        self, *, status: str | None, limit: int, cursor: str | None, owner: str | None = None
+    ) -> ScenarioPage:
         """Newest first; ``next_cursor`` continues after the last row returned."""
         query = (
-            select(Scenario)
+            _visible(select(Scenario), owner)
             .order_by(Scenario.created_at.desc(), Scenario.id.desc())
             .limit(limit + 1)
         )
@@ -132,12 +200,16 @@ class ScenarioStore:
         rows = rows[:limit]
         return ScenarioPage(rows, _encode_cursor(rows[-1]) if more and rows else None)
 
-    def cancel_or_delete(self, scenario_id: str) -> str:
+    def cancel_or_delete(self, scenario_id: str, owner: str | None = None) -> str:
         """Cancel a queued or running scenario (returns "cancelled"); delete a finished one
         with all its results (returns "deleted")."""
         now = now_utc()
         with self.db.write() as s:
-            scenario = s.get(Scenario, scenario_id, with_for_update=True)
+            scenario = s.scalars(
+                _visible(
+                    select(Scenario).where(Scenario.id == scenario_id), owner
+                ).with_for_update()
+            ).first()
             if scenario is None:
                 raise ScenarioNotFound(scenario_id)
             if scenario.status in ACTIVE:
@@ -156,6 +228,7 @@ class ScenarioStore:
                 )
                 return "cancelled"
             s.execute(delete(Task).where(Task.scenario_id == scenario_id))
+            s.execute(delete(IdempotencyRecord).where(IdempotencyRecord.scenario_id == scenario_id))
             s.delete(scenario)
             return "deleted"
 
@@ -164,3 +237,20 @@ class ScenarioStore:
         with self.db.read() as s:
             rows = s.scalars(select(Scenario.satellite_keys).where(Scenario.status.in_(ACTIVE)))
             return {k for keys in rows for k in keys}
+
+    def usage(self, owner: str, window_s: float) -> tuple[int, int, datetime | None]:
+        """For rate limits: (active scenarios, scenarios created in the last ``window_s``,
+        creation time of the oldest of those)."""
+        since = now_utc() - timedelta(seconds=window_s)
+        with self.db.read() as s:
+            active = s.scalar(
+                select(func.count())
+                .select_from(Scenario)
+                .where(Scenario.owner == owner, Scenario.status.in_(ACTIVE))
+            )
+            recent, oldest = s.execute(
+                select(func.count(), func.min(Scenario.created_at)).where(
+                    Scenario.owner == owner, Scenario.created_at >= since
+                )
+            ).one()
+        return int(active or 0), int(recent or 0), oldest

@@ -152,3 +152,26 @@ def test_worker_killed_mid_task_loses_nothing(backend, tmp_path, request):
     served, _ = store.results.summary(sid)
     store.close()
     assert served == _cli_summary(body, tmp_path)
+
+
+def test_sigterm_gives_the_running_task_back(tmp_path):
+    from service.store.migrate import upgrade
+    from service.submission import resolve_body, submit
+
+    url = f"sqlite:///{tmp_path / 'term.db'}"
+    upgrade(url)
+    store = Store(Settings(database_url=url, batch_satellites=4))
+    body = small_scenario(satellites=4, samples=2880)
+    body["overrides"]["force_model"]["gravity"] = {"degree": 60, "order": 60}
+    sid = submit(store, store.settings, resolve_body(body)).id
+    worker = start(["worker"], lunarbeam_env(url, LUNARBEAM_BATCH_SATELLITES="4"))
+    try:
+        wait_for(lambda: any(t.status == "running" for t in _tasks(url, sid)), 60, "a claim")
+        worker.send_signal(signal.SIGTERM)
+        assert worker.wait(timeout=60) == 0
+    finally:
+        stop(worker)
+    task = next(t for t in _tasks(url, sid) if t.kind == "propagate")
+    assert task.status == "queued" and task.attempts == 0 and task.worker_id is None
+    assert store.scenarios.get(sid).status == "running"
+    store.close()

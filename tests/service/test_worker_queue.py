@@ -176,3 +176,27 @@ def test_second_scenario_reuses_cached_ephemerides(client, settings, store):
     assert b["mean_harvested_power_w"] == pytest.approx(2 * a["mean_harvested_power_w"], rel=1e-12)
     with store.db.read() as s:
         assert len(list(s.scalars(select(EphemerisEntry.key)))) == 4
+
+
+def test_task_past_its_timeout_fails_the_scenario(client, settings):
+    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    _drain(settings.model_copy(update={"task_timeout_s": 1e-6}))
+    status = client.get(f"/v1/scenarios/{sid}").json()
+    assert status["status"] == "failed" and "timed out" in status["error"]
+
+
+def test_api_answers_503_while_the_database_is_unreachable(tmp_path):
+    from fastapi.testclient import TestClient
+
+    from service.api.main import create_app
+    from service.settings import Settings
+
+    # A PostgreSQL URL on a port where nothing listens: every query fails to connect.
+    app = create_app(Settings(database_url="postgresql://postgres@127.0.0.1:1/none"))
+    with TestClient(app) as c:
+        for path in ("/v1/scenarios", "/readyz", "/v1/scenarios/x"):
+            r = c.get(path)
+            assert r.status_code == 503, path
+            assert r.headers["content-type"] == "application/problem+json"
+            assert r.headers["retry-after"] == "5"
+        assert c.get("/healthz").status_code == 200

@@ -12,7 +12,7 @@ import numpy as np
 import orjson
 from fastapi import APIRouter, Query, Request, Response
 
-from service.api.deps import StoreDep
+from service.api.deps import PrincipalDep, StoreDep
 from service.api.errors import ProblemError
 from service.api.schemas import AccessWindowPublic, EphemerisPublic, SummaryPublic
 from service.oem import tdb_iso, write_oem
@@ -37,8 +37,9 @@ class ORJSONResponse(Response):
     response_model=SummaryPublic,
     responses={409: {"description": "scenario not finished (problem+json)"}},
 )
-def get_summary(scenario_id: str, store: StoreDep) -> SummaryPublic:
+def get_summary(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> SummaryPublic:
     """The metrics of DESIGN.md §5: access, handovers, per-panel power and efficiency."""
+    store.scenarios.get(scenario_id, principal.owner_filter)
     summary, _ = store.results.summary(scenario_id)
     return SummaryPublic.model_validate(summary)
 
@@ -61,6 +62,7 @@ def get_timeseries(
     scenario_id: str,
     request: Request,
     store: StoreDep,
+    principal: PrincipalDep,
     start: Annotated[datetime | None, Query(description="first instant, UTC")] = None,
     end: Annotated[datetime | None, Query(description="last instant (inclusive), UTC")] = None,
     stride: Annotated[int, Query(ge=1, le=1_000_000)] = 1,
@@ -71,7 +73,7 @@ def get_timeseries(
 ) -> Response:
     """Columnar samples ``{"time": [...], "<field>": [...]}``; ``text/csv`` by ``Accept``
     or ``format=csv``. Unlinked samples have ``selected_satellite`` 0 and zero range/power."""
-    scenario = store.scenarios.get(scenario_id)
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
     if scenario.status != "succeeded":
         raise ResultsNotReady(scenario_id, scenario.status)
     spec = scenario.spec
@@ -95,10 +97,12 @@ def get_timeseries(
 
 
 @router.get("/access", response_model=list[AccessWindowPublic])
-def get_access(scenario_id: str, store: StoreDep) -> list[AccessWindowPublic]:
+def get_access(
+    scenario_id: str, store: StoreDep, principal: PrincipalDep
+) -> list[AccessWindowPublic]:
     """Per-satellite visibility windows: first and last visible sample, duration, max
     elevation."""
-    scenario = store.scenarios.get(scenario_id)
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
     windows = store.results.windows(scenario_id)
     spec = scenario.spec
     starts = sample_times_iso(spec["epoch"], spec["step_s"], 0, spec["samples"], 1)
@@ -128,11 +132,12 @@ def get_ephemeris(
     scenario_id: str,
     n: int,
     store: StoreDep,
+    principal: PrincipalDep,
     format: Annotated[Literal["json", "oem"], Query()] = "json",
     stride: Annotated[int, Query(ge=1, le=1_000_000)] = 1,
 ) -> Response:
     """Satellite ``n`` (from 1): MOON_ICRF positions (km) and velocities (km/s) on the grid."""
-    scenario = store.scenarios.get(scenario_id)
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
     if scenario.status != "succeeded":
         raise ResultsNotReady(scenario_id, scenario.status)
     keys = scenario.satellite_keys

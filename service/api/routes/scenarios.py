@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Query, Request, Response, status
+from fastapi import APIRouter, Body, Header, Query, Response, status
 
-from service.api.deps import SettingsDep, StoreDep
+from service.api.deps import PrincipalDep, SettingsDep, StoreDep
 from service.api.errors import ProblemError
 from service.api.schemas import PresetRequest, ScenarioAccepted, ScenarioPage, ScenarioPublic
 from service.spec import ScenarioSpec
@@ -67,23 +69,34 @@ def to_public(s: Scenario) -> ScenarioPublic:
     responses={
         422: {"description": "invalid scenario (problem+json)"},
         413: {"description": "body too large"},
+        409: {"description": "Idempotency-Key reused with another body"},
+        429: {"description": "rate or concurrency limit of this key (Retry-After)"},
     },
 )
 def create_scenario(
     body: Annotated[ScenarioSpec | PresetRequest, Body(openapi_examples=_EXAMPLES)],
-    request: Request,
     response: Response,
     store: StoreDep,
     settings: SettingsDep,
+    principal: PrincipalDep,
+    idempotency_key: Annotated[
+        str | None, Header(alias="Idempotency-Key", min_length=1, max_length=200)
+    ] = None,
 ) -> ScenarioAccepted:
     """Submit a full scenario spec, or a preset with a JSON Merge Patch of overrides.
 
     Answers 202 with the scenario's id and a ``Location`` header; poll that URL until
-    ``status`` is ``succeeded``, then fetch ``/summary`` and ``/timeseries``.
+    ``status`` is ``succeeded``, then fetch ``/summary`` and ``/timeseries``. With an
+    ``Idempotency-Key`` header a repeated request returns the same scenario; the same key
+    with a different body is refused with 409.
     """
     raw: Any = body.model_dump(mode="json", exclude_unset=True)
     spec = body if isinstance(body, ScenarioSpec) else resolve_body(raw)
-    scenario = submit(store, settings, spec)
+    idempotency = None
+    if idempotency_key is not None:
+        digest = hashlib.sha256(json.dumps(raw, sort_keys=True).encode()).hexdigest()
+        idempotency = (idempotency_key, digest)
+    scenario, _ = submit(store, settings, spec, principal, idempotency)
     response.headers["Location"] = f"/v1/scenarios/{scenario.id}"
     return ScenarioAccepted(
         id=scenario.id, status=scenario.status, links=scenario_links(scenario.id)
@@ -93,6 +106,7 @@ def create_scenario(
 @router.get("", response_model=ScenarioPage)
 def list_scenarios(
     store: StoreDep,
+    principal: PrincipalDep,
     status_filter: Annotated[
         str | None, Query(alias="status", pattern="^(queued|running|succeeded|failed|cancelled)$")
     ] = None,
@@ -101,20 +115,22 @@ def list_scenarios(
 ) -> ScenarioPage:
     """Scenarios, newest first; follow ``next_cursor`` for more."""
     try:
-        page = store.scenarios.page(status=status_filter, limit=limit, cursor=cursor)
+        page = store.scenarios.page(
+            status=status_filter, limit=limit, cursor=cursor, owner=principal.owner_filter
+        )
     except ValueError as exc:
         raise ProblemError(400, "Invalid cursor", str(exc)) from None
     return ScenarioPage(data=[to_public(s) for s in page.data], next_cursor=page.next_cursor)
 
 
 @router.get("/{scenario_id}", response_model=ScenarioPublic)
-def get_scenario(scenario_id: str, store: StoreDep) -> ScenarioPublic:
+def get_scenario(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> ScenarioPublic:
     """Status, progress (0…1), stage, timestamps, error and the resolved spec."""
-    return to_public(store.scenarios.get(scenario_id))
+    return to_public(store.scenarios.get(scenario_id, principal.owner_filter))
 
 
 @router.delete("/{scenario_id}", status_code=status.HTTP_200_OK)
-def delete_scenario(scenario_id: str, store: StoreDep) -> dict[str, str]:
+def delete_scenario(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> dict[str, str]:
     """Cancel a queued or running scenario; delete a finished one with its results."""
-    outcome = store.scenarios.cancel_or_delete(scenario_id)
+    outcome = store.scenarios.cancel_or_delete(scenario_id, principal.owner_filter)
     return {"id": scenario_id, "outcome": outcome}

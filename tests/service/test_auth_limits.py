@@ -1,0 +1,142 @@
+"""API keys and isolation, rate and concurrency limits, idempotency: on both databases."""
+
+from __future__ import annotations
+
+import pytest
+from fastapi.testclient import TestClient
+
+from service.api.main import create_app
+from service.settings import Settings
+from tests.service.conftest import small_scenario
+from tests.service.test_worker_queue import _drain
+
+ROUTES = ("", "/summary", "/timeseries", "/access", "/satellites/1/ephemeris")
+
+
+@pytest.fixture
+def secured(settings: Settings):
+    secured = settings.model_copy(update={"auth": "required", "submissions_per_minute": 1000})
+    with TestClient(create_app(secured)) as client:
+        keys = client.app.state.store.keys
+        yield (
+            client,
+            secured,
+            {
+                name: keys.create(name, admin=(name == "admin"))
+                for name in ("alice", "bob", "admin")
+            },
+        )
+
+
+def _auth(key) -> dict[str, str]:
+    return {"Authorization": f"Bearer {key.token}"}
+
+
+def test_missing_or_bad_key_is_401_and_public_routes_stay_open(secured):
+    client, _, keys = secured
+    for headers in ({}, {"Authorization": "Bearer lbk_nope_nope"}, {"Authorization": "Basic x"}):
+        r = client.get("/v1/scenarios", headers=headers)
+        assert r.status_code == 401 and r.headers["www-authenticate"].startswith("Bearer")
+        assert r.headers["content-type"] == "application/problem+json"
+    assert client.post("/v1/scenarios", json=small_scenario()).status_code == 401
+    assert client.get("/v1/presets").status_code == 200
+    assert client.get("/healthz").status_code == 200
+    assert client.get("/v1/scenarios", headers=_auth(keys["alice"])).status_code == 200
+
+
+def test_another_key_gets_404_everywhere_and_changes_nothing(secured):
+    client, settings, keys = secured
+    sid = client.post("/v1/scenarios", json=small_scenario(), headers=_auth(keys["alice"])).json()[
+        "id"
+    ]
+    _drain(settings)
+    bob = _auth(keys["bob"])
+    for path in ROUTES:
+        assert client.get(f"/v1/scenarios/{sid}{path}", headers=bob).status_code == 404, path
+        assert (
+            client.get(f"/v1/scenarios/{sid}{path}", headers=_auth(keys["alice"])).status_code
+            == 200
+        ), path
+    assert client.get("/v1/scenarios", headers=bob).json()["data"] == []
+    assert client.delete(f"/v1/scenarios/{sid}", headers=bob).status_code == 404
+    assert (
+        client.get(f"/v1/scenarios/{sid}", headers=_auth(keys["alice"])).json()["status"]
+        == "succeeded"
+    )
+    admin = _auth(keys["admin"])
+    assert [s["id"] for s in client.get("/v1/scenarios", headers=admin).json()["data"]] == [sid]
+    assert client.get(f"/v1/scenarios/{sid}/summary", headers=admin).status_code == 200
+
+
+def test_revoked_key_is_401(secured):
+    client, _, keys = secured
+    assert client.get("/v1/scenarios", headers=_auth(keys["bob"])).status_code == 200
+    client.app.state.store.keys.revoke(keys["bob"].key_id)
+    assert client.get("/v1/scenarios", headers=_auth(keys["bob"])).status_code == 401
+
+
+def test_stored_keys_are_only_salted_hashes(secured):
+    client, _, keys = secured
+    for row in client.app.state.store.keys.list():
+        assert len(row.salt) == 16 and len(row.secret_hash) == 32
+        token = next(k.token for k in keys.values() if k.key_id == row.id)
+        assert (
+            token.encode() not in row.secret_hash
+            and token.split("_")[2].encode() != row.secret_hash
+        )
+
+
+def test_submission_rate_limit_is_429_with_retry_after(secured):
+    client, settings, keys = secured
+    client.app.dependency_overrides.clear()
+    limited = settings.model_copy(update={"submissions_per_minute": 3})
+    from service.settings import get_settings
+
+    client.app.dependency_overrides[get_settings] = lambda: limited
+    alice = _auth(keys["alice"])
+    codes = [
+        client.post("/v1/scenarios", json=small_scenario(), headers=alice).status_code
+        for _ in range(4)
+    ]
+    assert codes == [202, 202, 202, 429]
+    r = client.post("/v1/scenarios", json=small_scenario(), headers=alice)
+    assert r.status_code == 429 and 1 <= int(r.headers["retry-after"]) <= 60
+    assert (
+        client.post("/v1/scenarios", json=small_scenario(), headers=_auth(keys["bob"])).status_code
+        == 202
+    )  # per key
+
+
+def test_concurrent_scenario_limit_is_429(secured):
+    client, settings, keys = secured
+    from service.settings import get_settings
+
+    client.app.dependency_overrides[get_settings] = lambda: settings.model_copy(
+        update={"max_active_scenarios_per_key": 2, "auth": "required"}
+    )
+    alice = _auth(keys["alice"])
+    codes = [
+        client.post("/v1/scenarios", json=small_scenario(), headers=alice).status_code
+        for _ in range(3)
+    ]
+    assert codes == [202, 202, 429]
+
+
+def test_idempotency_key_returns_the_same_scenario_and_refuses_another_body(secured):
+    client, _, keys = secured
+    headers = {**_auth(keys["alice"]), "Idempotency-Key": "run-42"}
+    first = client.post("/v1/scenarios", json=small_scenario(), headers=headers)
+    again = client.post("/v1/scenarios", json=small_scenario(), headers=headers)
+    assert first.status_code == again.status_code == 202
+    assert first.json()["id"] == again.json()["id"]
+    other = client.post("/v1/scenarios", json=small_scenario(satellites=2), headers=headers)
+    assert other.status_code == 409 and "Idempotency-Key" in other.json()["detail"]
+    listed = client.get("/v1/scenarios", headers=_auth(keys["alice"])).json()["data"]
+    assert len(listed) == 1
+    # The same key is another key's own namespace.
+    bob = client.post(
+        "/v1/scenarios",
+        json=small_scenario(),
+        headers={**_auth(keys["bob"]), "Idempotency-Key": "run-42"},
+    )
+    assert bob.status_code == 202 and bob.json()["id"] != first.json()["id"]
