@@ -20,8 +20,23 @@ paths:
 
         Answers 202 with the scenario''s id and a ``Location`` header; poll that URL until
 
-        ``status`` is ``succeeded``, then fetch ``/summary`` and ``/timeseries``.'
+        ``status`` is ``succeeded``, then fetch ``/summary`` and ``/timeseries``. With an
+
+        ``Idempotency-Key`` header a repeated request returns the same scenario; the same key
+
+        with a different body is refused with 409.'
       operationId: create_scenario_v1_scenarios_post
+      parameters:
+      - name: Idempotency-Key
+        in: header
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            minLength: 1
+            maxLength: 200
+          - type: 'null'
+          title: Idempotency-Key
       requestBody:
         required: true
         content:
@@ -58,6 +73,10 @@ paths:
           description: invalid scenario (problem+json)
         '413':
           description: body too large
+        '409':
+          description: Idempotency-Key reused with another body
+        '429':
+          description: rate or concurrency limit of this key (Retry-After)
     get:
       tags:
       - scenarios
@@ -265,16 +284,14 @@ paths:
           content:
             application/json:
               schema:
+                $ref: '#/components/schemas/TimeseriesPublic'
+            text/csv:
+              schema:
                 type: string
-            text/csv: {}
         '409':
           description: scenario not finished
         '422':
-          description: Validation Error
-          content:
-            application/json:
-              schema:
-                $ref: '#/components/schemas/HTTPValidationError'
+          description: unknown field or empty window
   /v1/scenarios/{scenario_id}/access:
     get:
       tags:
@@ -353,7 +370,11 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/EphemerisPublic'
-            text/plain: {}
+            text/plain:
+              schema:
+                type: string
+        '404':
+          description: no such scenario or satellite, or ephemeris evicted
         '422':
           description: Validation Error
           content:
@@ -619,6 +640,11 @@ components:
           const: MOON_ICRF
           title: Frame
           default: MOON_ICRF
+        time_system:
+          type: string
+          const: TDB
+          title: Time System
+          default: TDB
         time:
           items:
             type: string
@@ -1296,6 +1322,29 @@ components:
             min_efficiency_linked: 0.33
         samples: 39360
         step_s: 60.0
+    TimeseriesPublic:
+      properties:
+        time:
+          items:
+            type: string
+          type: array
+          title: Time
+      additionalProperties:
+        items:
+          type: number
+        type: array
+      type: object
+      required:
+      - time
+      title: TimeseriesPublic
+      description: 'Columnar samples: ``time`` (UTC ISO 8601) and one array per requested field.'
+      examples:
+      - range_km:
+        - 131.4
+        time:
+        - '2025-01-01T00:00:00.000Z'
+        tracking_efficiency:
+        - 0.3513
     ValidationError:
       properties:
         loc:

@@ -19,6 +19,7 @@ __all__ = [
 ]
 
 MAX_SAMPLES = 1_000_000
+R_MOON_MEAN_KM = 1737.4  # IAU WGCCRE mean radius, as workers.astro.constants
 MAX_SATELLITES = 1000
 EPHEMERIS_FIRST = datetime(1972, 1, 1, tzinfo=UTC)  # leap-second table starts here
 EPHEMERIS_LAST = datetime(2149, 12, 31, tzinfo=UTC)  # de440s.bsp ends 2150-01-22
@@ -52,6 +53,16 @@ class OrbitShape(_Model):
     e: float = Field(0.0, ge=0.0, lt=1.0, description="eccentricity")
     i_deg: float = Field(90.0, ge=0.0, le=180.0, description="inclination, deg")
     argp_deg: Angle = Field(0.0, description="argument of periapsis, deg")
+
+    @model_validator(mode="after")
+    def _periapsis_above_surface(self) -> OrbitShape:
+        periapsis = self.a_km * (1.0 - self.e)
+        if periapsis <= R_MOON_MEAN_KM:
+            raise ValueError(
+                f"periapsis radius a_km·(1 − e) = {periapsis:.3f} km must be above "
+                f"the lunar surface ({R_MOON_MEAN_KM} km)"
+            )
+        return self
 
 
 class ElementsSpec(OrbitShape):
@@ -105,6 +116,8 @@ class Satellites(_Model):
         given = [k for k in ("elements", "constellation") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError("give exactly one of 'elements' or 'constellation'")
+        if self.elements is not None and len({e.frame for e in self.elements}) > 1:
+            raise ValueError("all elements of one scenario must be given in one frame")
         return self
 
 

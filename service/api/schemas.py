@@ -17,6 +17,7 @@ __all__ = [
     "ScenarioPage",
     "ScenarioPublic",
     "SummaryPublic",
+    "TimeseriesPublic",
 ]
 
 Status = Literal["queued", "running", "succeeded", "failed", "cancelled"]
@@ -133,9 +134,30 @@ class AccessWindowPublic(BaseModel):
     max_elevation_deg: float
 
 
+class TimeseriesPublic(BaseModel):
+    """Columnar samples: ``time`` (UTC ISO 8601) and one array per requested field."""
+
+    model_config = ConfigDict(
+        extra="allow",
+        json_schema_extra={
+            "additionalProperties": {"type": "array", "items": {"type": "number"}},
+            "examples": [
+                {
+                    "time": ["2025-01-01T00:00:00.000Z"],
+                    "range_km": [131.4],
+                    "tracking_efficiency": [0.3513],
+                }
+            ],
+        },
+    )
+
+    time: list[str]
+
+
 class EphemerisPublic(BaseModel):
     satellite: int
     frame: Literal["MOON_ICRF"] = "MOON_ICRF"
+    time_system: Literal["TDB"] = "TDB"
     time: list[str]
     r_km: list[list[float]]
     v_km_s: list[list[float]]

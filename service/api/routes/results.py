@@ -14,7 +14,12 @@ from fastapi import APIRouter, Query, Request, Response
 
 from service.api.deps import PrincipalDep, StoreDep
 from service.api.errors import ProblemError
-from service.api.schemas import AccessWindowPublic, EphemerisPublic, SummaryPublic
+from service.api.schemas import (
+    AccessWindowPublic,
+    EphemerisPublic,
+    SummaryPublic,
+    TimeseriesPublic,
+)
 from service.oem import tdb_iso, write_oem
 from service.store import EphemerisUnavailable, ResultsNotReady
 from service.time_grid import sample_times_iso, samples_between, tdb_offsets
@@ -52,10 +57,14 @@ def _wants_csv(request: Request, fmt: str | None) -> bool:
 
 @router.get(
     "/timeseries",
-    response_class=ORJSONResponse,
+    response_model=TimeseriesPublic,
     responses={
-        200: {"content": {CSV: {}}, "description": "columnar JSON or CSV"},
+        200: {
+            "content": {CSV: {"schema": {"type": "string"}}},
+            "description": "columnar JSON or CSV",
+        },
         409: {"description": "scenario not finished"},
+        422: {"description": "unknown field or empty window"},
     },
 )
 def get_timeseries(
@@ -123,9 +132,10 @@ def get_access(
     response_model=EphemerisPublic,
     responses={
         200: {
-            "content": {"text/plain": {}},
+            "content": {"text/plain": {"schema": {"type": "string"}}},
             "description": "JSON, or CCSDS OEM 2.0 KVN with format=oem",
-        }
+        },
+        404: {"description": "no such scenario or satellite, or ephemeris evicted"},
     },
 )
 def get_ephemeris(
