@@ -68,7 +68,11 @@ def capture_fraction(
     if model == "projected":
         phi = np.linspace(0.0, 2 * np.pi, _PROJECTED_NODES, endpoint=False)
         c = cos_psi[..., None]
-        rim = radius_m * c / np.sqrt(c**2 * np.cos(phi) ** 2 + np.sin(phi) ** 2)
+        denominator = np.sqrt(c**2 * np.cos(phi) ** 2 + np.sin(phi) ** 2)
+        # Edge-on (cos ψ = 0) the ellipse collapses: R = 0, not 0/0 at φ = 0.
+        rim = np.divide(
+            radius_m * c, denominator, out=np.zeros_like(denominator * c), where=denominator > 0
+        )
         return np.mean(-np.expm1(-2.0 * rim**2 / w[..., None] ** 2), axis=-1)
     raise ValueError(f"unknown panel model {model!r}")
 

@@ -64,3 +64,11 @@ def test_jitter_loss_vanishes_as_sigma_goes_to_zero():
     ]
     assert losses[0] > losses[1] > losses[2] >= 0
     assert losses[2] < 0.02 * losses[1]  # the loss falls as σ²
+
+
+def test_edge_on_and_behind_panels_receive_nothing_and_stay_finite():
+    psi = np.radians([90.0, 95.0, 180.0])
+    w = np.full(3, 0.5)
+    for model in ("cosine", "projected"):
+        got = capture_fraction(w, 1.0, psi, model)
+        assert np.all(np.isfinite(got)) and np.all(np.abs(got) < 1e-15), model
