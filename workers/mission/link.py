@@ -8,9 +8,9 @@ Optics in SI: ranges and lengths in m, powers in W, angles in rad.
 * tracking disc of radius a: P_R = η_t P_I (1 − exp(−2a²/w²));
 * fixed disc, ``cosine`` (the study's model): P_R = η_t P_I (1 − exp(−2a²/w²))·cos ψ;
 * fixed disc, ``projected`` (exact for a beam centred on the disc): the tilted disc seen along
-  the beam is an ellipse of semi-axes a and a cos ψ, so
-  P_R = η_t P_I·(1/2π)∫₀²π (1 − exp(−2R(φ)²/w²)) dφ, R(φ) = a cos ψ/√(cos²ψ cos²φ + sin²φ),
-  by the trapezoidal rule (spectrally accurate for this smooth periodic integrand);
+  the beam is an ellipse of semi-axes a and a cos ψ; the beam is integrated over it
+  (``_projected_fraction``: closed form across, Gauss–Legendre along), which stays accurate
+  from normal incidence to edge-on;
 * pointing jitter, σ per axis (rad), radial error Rayleigh with scale σz: the mean irradiance
   is the beam convolved with a 2-D Gaussian of variance (σz)², i.e. again Gaussian with
   w_eff² = w² + 4σ²z², so the expected captured power uses w_eff (exact in expectation);
@@ -22,10 +22,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import erf
 
 __all__ = ["LinkParameters", "beam_radius_m", "capture_fraction", "harvested_power_w"]
 
-_PROJECTED_NODES = 128
+_nodes, _weights = np.polynomial.legendre.leggauss(96)
+_GAUSS_LEGENDRE = (_nodes * np.pi / 2.0, _weights * np.pi / 2.0)  # θ ∈ [−π/2, π/2]
 
 
 @dataclass(frozen=True)
@@ -66,15 +68,27 @@ def capture_fraction(
     if model == "cosine":
         return disc * cos_psi
     if model == "projected":
-        phi = np.linspace(0.0, 2 * np.pi, _PROJECTED_NODES, endpoint=False)
-        c = cos_psi[..., None]
-        denominator = np.sqrt(c**2 * np.cos(phi) ** 2 + np.sin(phi) ** 2)
-        # Edge-on (cos ψ = 0) the ellipse collapses: R = 0, not 0/0 at φ = 0.
-        rim = np.divide(
-            radius_m * c, denominator, out=np.zeros_like(denominator * c), where=denominator > 0
-        )
-        return np.mean(-np.expm1(-2.0 * rim**2 / w[..., None] ** 2), axis=-1)
+        return _projected_fraction(w, radius_m, cos_psi)
     raise ValueError(f"unknown panel model {model!r}")
+
+
+def _projected_fraction(w: np.ndarray, a: float, cos_psi: np.ndarray) -> np.ndarray:
+    """∫∫ over the ellipse (semi-axes a, b = a cos ψ) of (2/πw²) exp(−2(x² + y²)/w²).
+
+    The y-integral is closed: w√(π/2)·erf(√2·Y(x)/w), Y(x) = b√(1 − x²/a²). The x-integral
+    runs over |x| ≤ X = min(a, 6w) (beyond it the beam holds < e⁻⁷²) with x = X sin θ, which
+    keeps the integrand smooth at the disc's edge, by 96-point Gauss–Legendre in θ.
+    """
+    theta, weights = _GAUSS_LEGENDRE
+    w = np.asarray(w, dtype=float)[..., None]
+    b = a * np.asarray(cos_psi, dtype=float)[..., None]
+    x_max = np.minimum(a, 6.0 * w)
+    x = x_max * np.sin(theta)
+    half_chord = b * np.sqrt(np.clip(1.0 - (x / a) ** 2, 0.0, None))
+    integrand = (
+        np.exp(-2.0 * x**2 / w**2) * erf(np.sqrt(2.0) * half_chord / w) * x_max * np.cos(theta)
+    )
+    return np.sqrt(2.0 / np.pi) / w[..., 0] * np.sum(integrand * weights, axis=-1)
 
 
 def harvested_power_w(
