@@ -10,7 +10,15 @@ from service.settings import Settings
 from tests.service.conftest import small_scenario
 from tests.service.test_worker_queue import _drain
 
-ROUTES = ("", "/summary", "/timeseries", "/access", "/satellites/1/ephemeris")
+ROUTES = (
+    "",
+    "/summary",
+    "/timeseries",
+    "/timeseries?format=csv",
+    "/access",
+    "/satellites/1/ephemeris",
+    "/satellites/1/ephemeris?format=oem",
+)
 
 
 @pytest.fixture

@@ -200,3 +200,31 @@ def test_api_answers_503_while_the_database_is_unreachable(tmp_path):
             assert r.headers["content-type"] == "application/problem+json"
             assert r.headers["retry-after"] == "5"
         assert c.get("/healthz").status_code == 200
+
+
+def test_failure_while_writing_results_leaves_nothing_partial(client, settings, store):
+    from service.store.tables import Result, Scenario, SeriesChunk
+
+    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    worker = Worker(settings)
+    original = worker.store.results.put_results
+
+    def crash_after_writing(*args, **kwargs):
+        original(*args, **kwargs)  # every chunk and the result are added to the transaction…
+        raise RuntimeError("worker died mid-write")  # …which then never commits
+
+    worker.store.results.put_results = crash_after_writing
+    while (claim := worker.store.queue.claim(worker.worker_id)) is not None:
+        worker._execute(claim)
+        if claim.kind == "analyse":
+            break
+    worker.store.close()
+    with store.db.read() as s:
+        assert s.scalar(select(Scenario.status).where(Scenario.id == sid)) == "running"
+        assert (
+            list(s.scalars(select(SeriesChunk.chunk).where(SeriesChunk.scenario_id == sid))) == []
+        )
+        assert s.get(Result, sid) is None
+    assert client.get(f"/v1/scenarios/{sid}/summary").status_code == 409
+    _drain(settings)  # the analysis was re-queued (attempt 2) and now completes
+    assert client.get(f"/v1/scenarios/{sid}/summary").status_code == 200

@@ -1,0 +1,187 @@
+"""Load benchmark on loopback: 20 submitters and 100 pollers for 60 s against PostgreSQL with
+two workers, then a check that every submitted scenario succeeded with a correct summary.
+
+Starts ``lunarbeam serve`` (API + two embedded worker processes) on a throw-away PostgreSQL
+database. Submitters each post a small scenario (4 satellites, degree 8, 2 h; a different
+true-anomaly offset each time, so every one is propagated) every ``--submit-interval`` s;
+pollers each read a random submitted scenario's status every ``--poll-interval`` s. Prints
+throughput, p50/p99 latency and error counts, then waits (bounded) for the queue to drain and
+checks every scenario's status and, for ``--verify`` of them, the summary against an
+in-process run of the same spec. Every request goes to 127.0.0.1; every loop is bounded.
+
+    .venv/bin/python benchmarks/load.py [--seconds 60] [--submitters 20] [--pollers 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import random
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import httpx
+import psycopg
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from tests.service.processes import free_port, lunarbeam_env, start, stop, wait_until_serving
+
+ADMIN = "postgresql://postgres@127.0.0.1:5432/test"
+
+
+def _body(k: int) -> dict:
+    return {
+        "preset": "paper-40-quad",
+        "overrides": {
+            "name": f"load-{k}",
+            "samples": 120,
+            "satellites": {
+                "constellation": {"count": 4, "ta_step_deg": 90.0, "argp_deg": (k * 0.37) % 360.0}
+            },
+            "force_model": {"gravity": {"degree": 8, "order": 8}},
+        },
+    }
+
+
+def _pct(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))] if ordered else 0.0
+
+
+async def _drive(base: str, args: argparse.Namespace) -> tuple[dict, list[tuple[str, dict]]]:
+    stats = {"submit": [], "poll": [], "submit_errors": 0, "poll_errors": 0, "kinds": {}}
+    submitted: list[tuple[str, dict]] = []
+    deadline = time.monotonic() + args.seconds
+    counter = iter(range(10**9))
+    limits = httpx.Limits(max_connections=args.submitters + args.pollers)
+    async with httpx.AsyncClient(base_url=base, timeout=30.0, limits=limits) as client:
+
+        async def submitter(seed: int) -> None:
+            rng = random.Random(seed)
+            await asyncio.sleep(rng.uniform(0, args.submit_interval))
+            while time.monotonic() < deadline:
+                body = _body(next(counter))
+                t0 = time.perf_counter()
+                try:
+                    r = await client.post("/v1/scenarios", json=body)
+                    if r.status_code == 202:
+                        submitted.append((r.json()["id"], body))
+                    else:
+                        stats["submit_errors"] += 1
+                        stats["kinds"][r.status_code] = stats["kinds"].get(r.status_code, 0) + 1
+                except httpx.HTTPError as exc:
+                    stats["submit_errors"] += 1
+                    kind = type(exc).__name__
+                    stats["kinds"][kind] = stats["kinds"].get(kind, 0) + 1
+                stats["submit"].append(time.perf_counter() - t0)
+                await asyncio.sleep(args.submit_interval * rng.uniform(0.8, 1.2))
+
+        async def poller(seed: int) -> None:
+            rng = random.Random(seed)
+            await asyncio.sleep(rng.uniform(0, args.poll_interval))
+            while time.monotonic() < deadline:
+                if submitted:
+                    sid = rng.choice(submitted)[0]
+                    t0 = time.perf_counter()
+                    try:
+                        r = await client.get(f"/v1/scenarios/{sid}")
+                        if r.status_code != 200:
+                            stats["poll_errors"] += 1
+                            stats["kinds"][r.status_code] = stats["kinds"].get(r.status_code, 0) + 1
+                    except httpx.HTTPError as exc:
+                        stats["poll_errors"] += 1
+                        kind = type(exc).__name__
+                        stats["kinds"][kind] = stats["kinds"].get(kind, 0) + 1
+                    stats["poll"].append(time.perf_counter() - t0)
+                await asyncio.sleep(args.poll_interval * rng.uniform(0.8, 1.2))
+
+        await asyncio.gather(
+            *(submitter(k) for k in range(args.submitters)),
+            *(poller(1000 + k) for k in range(args.pollers)),
+        )
+    return stats, submitted
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--seconds", type=float, default=60.0)
+    parser.add_argument("--submitters", type=int, default=20)
+    parser.add_argument("--pollers", type=int, default=100)
+    parser.add_argument("--submit-interval", type=float, default=4.0)
+    parser.add_argument("--poll-interval", type=float, default=1.0)
+    parser.add_argument("--drain-seconds", type=float, default=600.0)
+    parser.add_argument("--verify", type=int, default=10, help="summaries checked in-process")
+    args = parser.parse_args()
+
+    name = f"lunarbeam_load_{uuid.uuid4().hex[:8]}"
+    with psycopg.connect(ADMIN, autocommit=True) as conn:
+        conn.execute(f'CREATE DATABASE "{name}"')
+    url = f"postgresql+psycopg://postgres@127.0.0.1:5432/{name}"
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    from service.store.migrate import upgrade
+
+    upgrade(url)
+    server = start(
+        ["serve", "--port", str(port)],
+        lunarbeam_env(
+            url,
+            LUNARBEAM_EMBEDDED_WORKERS="2",
+            LUNARBEAM_WORKER_THREADS="1",
+            LUNARBEAM_BATCH_SATELLITES="4",
+            LUNARBEAM_SUBMISSIONS_PER_MINUTE="100000",
+        ),
+    )
+    try:
+        wait_until_serving(base)
+        started = time.monotonic()
+        stats, submitted = asyncio.run(_drive(base, args))
+        load_s = time.monotonic() - started
+        print(
+            f"load {load_s:.0f} s: {len(stats['submit'])} submissions "
+            f"({len(stats['submit']) / load_s:.1f}/s), p50 {_pct(stats['submit'], 0.5) * 1e3:.1f} "
+            f"ms, p99 {_pct(stats['submit'], 0.99) * 1e3:.1f} ms, {stats['submit_errors']} errors"
+        )
+        print(
+            f"          {len(stats['poll'])} polls ({len(stats['poll']) / load_s:.0f}/s), p50 "
+            f"{_pct(stats['poll'], 0.5) * 1e3:.1f} ms, p99 {_pct(stats['poll'], 0.99) * 1e3:.1f} "
+            f"ms, {stats['poll_errors']} errors"
+        )
+        drain_deadline = time.monotonic() + args.drain_seconds
+        statuses: dict[str, str] = {}
+        with httpx.Client(base_url=base, timeout=30.0) as client:
+            while time.monotonic() < drain_deadline:
+                statuses = {
+                    sid: client.get(f"/v1/scenarios/{sid}").json()["status"] for sid, _ in submitted
+                }
+                if all(s in ("succeeded", "failed", "cancelled") for s in statuses.values()):
+                    break
+                time.sleep(2.0)
+            done_s = time.monotonic() - started
+            ok = sum(s == "succeeded" for s in statuses.values())
+            print(
+                f"all {len(submitted)} scenarios finished {done_s:.0f} s after the start: "
+                f"{ok} succeeded, {len(submitted) - ok} not "
+                f"({len(submitted) / done_s:.2f} scenarios/s end to end)"
+            )
+            from service.submission import resolve_body
+            from workers.pipeline import run_scenario
+
+            checked = mismatched = 0
+            for sid, body in random.Random(7).sample(submitted, min(args.verify, len(submitted))):
+                served = client.get(f"/v1/scenarios/{sid}/summary").json()
+                _, local = run_scenario(resolve_body(body))
+                checked += 1
+                mismatched += served != {**local.summary, "battery": None}
+            print(f"summaries checked against in-process runs: {checked}, mismatches: {mismatched}")
+    finally:
+        stop(server)
+        with psycopg.connect(ADMIN, autocommit=True) as conn:
+            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+if __name__ == "__main__":
+    main()
