@@ -44,8 +44,7 @@ def test_scenario_survives_a_database_restart(postgres_url, tmp_path):
     store = Store(Settings(database_url=postgres_url, batch_satellites=2))
     body = small_scenario(satellites=4, samples=2880)
     body["overrides"]["force_model"]["gravity"] = {"degree": 40, "order": 40}
-    sid, _ = submit(store, store.settings, resolve_body(body))
-    sid = sid.id
+    sid = submit(store, store.settings, resolve_body(body))[0].id
     store.close()
     worker = start(["worker"], lunarbeam_env(postgres_url, LUNARBEAM_BATCH_SATELLITES="2"))
     app = create_app(Settings(database_url=postgres_url))

@@ -87,7 +87,7 @@ def test_two_workers_share_one_scenario_on_postgresql(postgres_url, tmp_path):
     body = small_scenario(satellites=8, samples=2880)
     body["overrides"]["force_model"]["gravity"] = {"degree": 40, "order": 40}
     spec = resolve_body(body)
-    sid = submit(client_store, client_store.settings, spec).id
+    sid = submit(client_store, client_store.settings, spec)[0].id
     env = lunarbeam_env(postgres_url, LUNARBEAM_WORKER_THREADS="1")
     workers = [start(["worker"], env)]
     try:
@@ -125,7 +125,7 @@ def test_worker_killed_mid_task_loses_nothing(backend, tmp_path, request):
     store = Store(Settings(database_url=url, batch_satellites=4))
     body = small_scenario(satellites=4, samples=1440)
     body["overrides"]["force_model"]["gravity"] = {"degree": 40, "order": 40}
-    sid = submit(store, store.settings, resolve_body(body)).id
+    sid = submit(store, store.settings, resolve_body(body))[0].id
     env = lunarbeam_env(url, LUNARBEAM_BATCH_SATELLITES="4")
     victim = start(["worker"], env)
     try:
@@ -163,7 +163,7 @@ def test_sigterm_gives_the_running_task_back(tmp_path):
     store = Store(Settings(database_url=url, batch_satellites=4))
     body = small_scenario(satellites=4, samples=2880)
     body["overrides"]["force_model"]["gravity"] = {"degree": 60, "order": 60}
-    sid = submit(store, store.settings, resolve_body(body)).id
+    sid = submit(store, store.settings, resolve_body(body))[0].id
     worker = start(["worker"], lunarbeam_env(url, LUNARBEAM_BATCH_SATELLITES="4"))
     try:
         wait_for(lambda: any(t.status == "running" for t in _tasks(url, sid)), 60, "a claim")
@@ -175,3 +175,59 @@ def test_sigterm_gives_the_running_task_back(tmp_path):
     assert task.status == "queued" and task.attempts == 0 and task.worker_id is None
     assert store.scenarios.get(sid).status == "running"
     store.close()
+
+
+def test_worker_killed_during_the_result_write_leaves_nothing_partial(postgres_url, tmp_path):
+    """The result transaction is caught mid-way: a lock held on ``results`` makes the worker's
+    INSERT wait after its time-series chunks went in; SIGKILL then, and nothing is stored."""
+    from service.store.migrate import upgrade
+    from service.submission import resolve_body, submit
+
+    upgrade(postgres_url)
+    store = Store(Settings(database_url=postgres_url, batch_satellites=4))
+    body = small_scenario(satellites=4, samples=600)
+    sid = submit(store, store.settings, resolve_body(body))[0].id
+    env = lunarbeam_env(postgres_url, LUNARBEAM_BATCH_SATELLITES="4")
+    libpq = postgres_url.replace("postgresql+psycopg://", "postgresql://")
+    import psycopg
+
+    blocker = psycopg.connect(libpq)
+    blocker.execute("LOCK TABLE results IN ACCESS EXCLUSIVE MODE")
+    victim = start(["worker"], env)
+
+    def insert_waiting() -> bool:
+        with psycopg.connect(libpq, autocommit=True) as probe:
+            return (
+                probe.execute(
+                    "SELECT count(*) FROM pg_stat_activity WHERE wait_event_type = 'Lock' "
+                    "AND query ILIKE 'INSERT INTO results%'"
+                ).fetchone()[0]
+                > 0
+            )
+
+    try:
+        wait_for(insert_waiting, 120, "the worker to block inside its result transaction")
+        victim.send_signal(signal.SIGKILL)
+        victim.wait()
+    finally:
+        stop(victim)
+        blocker.rollback()
+        blocker.close()
+    with psycopg.connect(libpq, autocommit=True) as conn:
+        chunks = conn.execute(
+            "SELECT count(*) FROM series_chunks WHERE scenario_id = %s", (sid,)
+        ).fetchone()[0]
+        results = conn.execute(
+            "SELECT count(*) FROM results WHERE scenario_id = %s", (sid,)
+        ).fetchone()[0]
+    assert chunks == 0 and results == 0
+    assert store.scenarios.get(sid).status == "running"
+    rescuer = start(["worker"], env)
+    try:
+        wait_for(lambda: _status(postgres_url, sid) in ("succeeded", "failed"), 120, "finish")
+    finally:
+        stop(rescuer)
+    assert _status(postgres_url, sid) == "succeeded"
+    served, _ = store.results.summary(sid)
+    store.close()
+    assert served == _cli_summary(body, tmp_path)
