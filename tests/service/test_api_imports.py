@@ -1,0 +1,13 @@
+import subprocess
+import sys
+
+
+def test_the_api_process_does_not_import_the_numerical_kernels():
+    # DESIGN.md §2: answering HTTP requests must not load numba or the compiled kernels.
+    code = (
+        "import sys, service.api.main, service.submission; "
+        "loaded = [m for m in ('numba', 'scipy', 'jplephem', 'workers.astro.forces') "
+        "if m in sys.modules]; print(loaded); sys.exit(1 if loaded else 0)"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
