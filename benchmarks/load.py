@@ -20,6 +20,7 @@ import random
 import sys
 import time
 import uuid
+from collections.abc import Awaitable
 from pathlib import Path
 
 import httpx
@@ -51,6 +52,25 @@ def _pct(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))] if ordered else 0.0
 
 
+async def _timed(
+    stats: dict, what: str, request: Awaitable[httpx.Response], expected: int
+) -> httpx.Response | None:
+    """Await one request, recording its latency under ``what`` and any error by kind."""
+    t0 = time.perf_counter()
+    kind = None
+    try:
+        response = await request
+        kind = None if response.status_code == expected else response.status_code
+    except httpx.HTTPError as exc:
+        response, kind = None, type(exc).__name__
+    stats[what].append(time.perf_counter() - t0)
+    if kind is not None:
+        stats[f"{what}_errors"] += 1
+        stats["kinds"][kind] = stats["kinds"].get(kind, 0) + 1
+        return None
+    return response
+
+
 async def _drive(base: str, args: argparse.Namespace) -> tuple[dict, list[tuple[str, dict]]]:
     stats = {"submit": [], "poll": [], "submit_errors": 0, "poll_errors": 0, "kinds": {}}
     submitted: list[tuple[str, dict]] = []
@@ -64,19 +84,9 @@ async def _drive(base: str, args: argparse.Namespace) -> tuple[dict, list[tuple[
             await asyncio.sleep(rng.uniform(0, args.submit_interval))
             while time.monotonic() < deadline:
                 body = _body(next(counter))
-                t0 = time.perf_counter()
-                try:
-                    r = await client.post("/v1/scenarios", json=body)
-                    if r.status_code == 202:
-                        submitted.append((r.json()["id"], body))
-                    else:
-                        stats["submit_errors"] += 1
-                        stats["kinds"][r.status_code] = stats["kinds"].get(r.status_code, 0) + 1
-                except httpx.HTTPError as exc:
-                    stats["submit_errors"] += 1
-                    kind = type(exc).__name__
-                    stats["kinds"][kind] = stats["kinds"].get(kind, 0) + 1
-                stats["submit"].append(time.perf_counter() - t0)
+                r = await _timed(stats, "submit", client.post("/v1/scenarios", json=body), 202)
+                if r is not None:
+                    submitted.append((r.json()["id"], body))
                 await asyncio.sleep(args.submit_interval * rng.uniform(0.8, 1.2))
 
         async def poller(seed: int) -> None:
@@ -85,17 +95,7 @@ async def _drive(base: str, args: argparse.Namespace) -> tuple[dict, list[tuple[
             while time.monotonic() < deadline:
                 if submitted:
                     sid = rng.choice(submitted)[0]
-                    t0 = time.perf_counter()
-                    try:
-                        r = await client.get(f"/v1/scenarios/{sid}")
-                        if r.status_code != 200:
-                            stats["poll_errors"] += 1
-                            stats["kinds"][r.status_code] = stats["kinds"].get(r.status_code, 0) + 1
-                    except httpx.HTTPError as exc:
-                        stats["poll_errors"] += 1
-                        kind = type(exc).__name__
-                        stats["kinds"][kind] = stats["kinds"].get(kind, 0) + 1
-                    stats["poll"].append(time.perf_counter() - t0)
+                    await _timed(stats, "poll", client.get(f"/v1/scenarios/{sid}"), 200)
                 await asyncio.sleep(args.poll_interval * rng.uniform(0.8, 1.2))
 
         await asyncio.gather(

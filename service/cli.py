@@ -7,6 +7,10 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from service.settings import Settings
 
 __all__ = ["main"]
 
@@ -76,15 +80,23 @@ def cmd_migrate(_: argparse.Namespace) -> None:
     print("database at the latest migration")
 
 
-def cmd_keys(args: argparse.Namespace) -> None:
+def _ready_settings() -> Settings:
+    """Settings from the environment, logging set up, and an SQLite schema brought current."""
+    from service.logs import configure_logging
     from service.settings import get_settings
-    from service.store import Store
     from service.store.migrate import upgrade
 
     settings = get_settings()
+    configure_logging(settings.log_level)
     if settings.is_sqlite:
         upgrade(settings.database_url)
-    store = Store(settings)
+    return settings
+
+
+def cmd_keys(args: argparse.Namespace) -> None:
+    from service.store import Store
+
+    store = Store(_ready_settings())
     try:
         if args.action == "create":
             key = store.keys.create(args.name, admin=args.admin)
@@ -106,16 +118,9 @@ def cmd_keys(args: argparse.Namespace) -> None:
 
 
 def cmd_worker(_: argparse.Namespace) -> None:
-    from service.logs import configure_logging
-    from service.settings import get_settings
-    from service.store.migrate import upgrade
     from workers.worker import Worker
 
-    settings = get_settings()
-    configure_logging(settings.log_level)
-    if settings.is_sqlite:
-        upgrade(settings.database_url)
-    worker = Worker(settings)
+    worker = Worker(_ready_settings())
     worker.install_signal_handlers()
     worker.run()
 
@@ -124,14 +129,8 @@ def cmd_serve(args: argparse.Namespace) -> None:
     import uvicorn
 
     from service.api.main import create_app
-    from service.logs import configure_logging
-    from service.settings import get_settings
-    from service.store.migrate import upgrade
 
-    settings = get_settings()
-    configure_logging(settings.log_level)
-    if settings.is_sqlite:
-        upgrade(settings.database_url)
+    settings = _ready_settings()
     workers = [
         subprocess.Popen([sys.executable, "-m", "service.cli", "worker"])
         for _ in range(settings.embedded_workers)
