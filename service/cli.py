@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import ctypes
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -125,14 +128,26 @@ def cmd_worker(_: argparse.Namespace) -> None:
     worker.run()
 
 
+def _die_with_parent() -> None:
+    """In an embedded worker (Linux): receive SIGTERM if `serve` dies, however it dies."""
+    with contextlib.suppress(OSError):
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
 def cmd_serve(args: argparse.Namespace) -> None:
     import uvicorn
 
     from service.api.main import create_app
 
     settings = _ready_settings()
+    # uvicorn re-raises SIGTERM/SIGINT after its graceful shutdown; turn that into SystemExit so
+    # the finally below stops the embedded workers instead of orphaning them.
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: sys.exit(0))
     workers = [
-        subprocess.Popen([sys.executable, "-m", "service.cli", "worker"])
+        subprocess.Popen(
+            [sys.executable, "-m", "service.cli", "worker"], preexec_fn=_die_with_parent
+        )
         for _ in range(settings.embedded_workers)
     ]
     try:

@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import httpx
 import pytest
@@ -231,3 +232,27 @@ def test_worker_killed_during_the_result_write_leaves_nothing_partial(postgres_u
     served, _ = store.results.summary(sid)
     store.close()
     assert served == _cli_summary(body, tmp_path)
+
+
+def test_stopping_serve_stops_its_embedded_workers(tmp_path):
+    port = free_port()
+    env = lunarbeam_env(f"sqlite:///{tmp_path / 'serve.db'}", LUNARBEAM_EMBEDDED_WORKERS="2")
+    server = start(["serve", "--port", str(port)], env)
+    try:
+        wait_until_serving(f"http://127.0.0.1:{port}")
+        children_file = Path(f"/proc/{server.pid}/task/{server.pid}/children")
+        children = [int(p) for p in children_file.read_text().split()]
+        assert len(children) == 2
+        server.send_signal(signal.SIGTERM)
+        assert server.wait(timeout=60) == 0
+    finally:
+        stop(server)
+
+    def gone() -> bool:
+        return not any(
+            Path(f"/proc/{pid}/cmdline").exists()
+            and "service.cli" in Path(f"/proc/{pid}/cmdline").read_text()
+            for pid in children
+        )
+
+    wait_for(gone, 30, "the embedded workers to exit")
