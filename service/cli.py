@@ -61,6 +61,28 @@ def cmd_run(args: argparse.Namespace) -> None:
         sys.stdout.write(summary_text(spec.name, result.summary))
 
 
+def cmd_submit(args: argparse.Namespace) -> None:
+    from service.client import Client, LunarBeamError, ScenarioFailed
+    from service.report import summary_text
+
+    body = {"preset": args.preset} if args.preset else json.loads(Path(args.file).read_text())
+    with Client(args.server, args.api_key) as client:
+        try:
+            if "preset" in body:
+                sid = client.submit(preset=body["preset"], overrides=body.get("overrides"))
+            else:
+                sid = client.submit(body)
+            if not args.wait:
+                print(sid)
+                return
+            print(f"submitted {sid}", file=sys.stderr)
+            client.wait(sid, progress=True)
+            summary = client.summary(sid)
+        except (LunarBeamError, ScenarioFailed) as exc:
+            sys.exit(f"lunarbeam: {exc}")
+    sys.stdout.write(json.dumps(summary) + "\n" if args.json else summary_text(sid, summary))
+
+
 def cmd_presets(_: argparse.Namespace) -> None:
     from service.presets import PRESET_DESCRIPTIONS
 
@@ -195,6 +217,15 @@ def main(argv: list[str] | None = None) -> None:
     run.add_argument("--json", action="store_true", help="print exactly the summary object")
     run.add_argument("--out", help="write summary.json, timeseries.csv and access.csv here")
     run.set_defaults(func=cmd_run)
+    sub_ = sub.add_parser("submit", help="submit a scenario to a server (optionally wait)")
+    src = sub_.add_mutually_exclusive_group(required=True)
+    src.add_argument("file", nargs="?", help="JSON: a full spec or {preset, overrides}")
+    src.add_argument("--preset")
+    sub_.add_argument("--server", default="http://127.0.0.1:8000")
+    sub_.add_argument("--api-key", default=None, help="when the server requires keys")
+    sub_.add_argument("--wait", action="store_true", help="wait, then print the summary")
+    sub_.add_argument("--json", action="store_true", help="with --wait: the summary as JSON")
+    sub_.set_defaults(func=cmd_submit)
     rep = sub.add_parser("reproduce", help="run all nine presets; write the study's tables")
     rep.add_argument("--out", default="reproduction")
     rep.add_argument("--samples", type=int, default=None, help="shorter window, for a quick look")

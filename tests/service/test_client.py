@@ -1,0 +1,176 @@
+"""The Python client against a live server (sync and async), its CLI, typed errors, and its
+retries against a real HTTP server that fails twice before answering."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import subprocess
+import sys
+import threading
+import time
+
+import httpx
+import numpy as np
+import pytest
+import uvicorn
+from starlette.applications import Starlette
+from starlette.requests import Request
+from starlette.responses import JSONResponse
+from starlette.routing import Route
+
+from service.client import AsyncClient, Client, Invalid, NotFound, ServerError
+from tests.service.conftest import small_scenario
+from tests.service.processes import free_port, lunarbeam_env, start, stop, wait_until_serving
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    port = free_port()
+    db = tmp_path_factory.mktemp("client") / "client.db"
+    proc = start(
+        ["serve", "--port", str(port)],
+        lunarbeam_env(f"sqlite:///{db}", LUNARBEAM_EMBEDDED_WORKERS="1"),
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_until_serving(base)
+        yield base
+    finally:
+        stop(proc)
+
+
+def test_sync_client_runs_a_scenario_and_returns_arrays(server):
+    body = small_scenario()
+    with Client(server) as lb:
+        sid = lb.submit(preset=body["preset"], overrides=body["overrides"])
+        assert lb.wait(sid, poll_s=0.2, progress=False)["status"] == "succeeded"
+        summary = lb.summary(sid)
+        series = lb.timeseries(sid, fields=["range_km", "selected_satellite"], stride=2)
+        assert series["time"].dtype == np.dtype("datetime64[ms]") and series["time"].size == 60
+        assert series["range_km"].dtype == np.float64 and series["range_km"].shape == (60,)
+        assert str(series["time"][1]) == "2025-01-01T00:02:00.000"
+        assert lb.access(sid)[0]["duration_s"] > 0
+        eph = lb.ephemeris(sid, 1)
+        assert eph["r_km"].shape == (120, 3)
+        assert lb.oem(sid, 1).startswith("CCSDS_OEM_VERS = 2.0")
+        assert sid in [s["id"] for s in lb.scenarios(status="succeeded")]
+        with pytest.raises(NotFound) as missing:
+            lb.summary("00000000-0000-0000-0000-000000000000")
+        assert "no scenario" in missing.value.detail
+        with pytest.raises(Invalid) as invalid:
+            lb.submit(preset="paper-40-quad", overrides={"samples": 1})
+        assert "samples" in invalid.value.detail
+    assert summary["access"]["access_rate"] > 0
+
+
+def test_async_client_matches_the_sync_one(server):
+    body = small_scenario(satellites=2)
+
+    async def run() -> tuple[dict, dict]:
+        async with AsyncClient(server) as lb:
+            sid = await lb.submit(preset=body["preset"], overrides=body["overrides"])
+            await lb.wait(sid, poll_s=0.2)
+            return await lb.summary(sid), await lb.timeseries(sid)
+
+    summary, series = asyncio.run(run())
+    with Client(server) as lb:
+        sid = lb.submit(preset=body["preset"], overrides=body["overrides"])
+        lb.wait(sid, poll_s=0.2, progress=False)
+        assert lb.summary(sid) == summary
+        assert np.array_equal(lb.timeseries(sid)["range_km"], series["range_km"])
+
+
+def test_cli_submit_wait_prints_the_summary(server, tmp_path):
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(small_scenario(satellites=2)))
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "service.cli",
+            "submit",
+            str(path),
+            "--server",
+            server,
+            "--wait",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    summary = json.loads(out.stdout)
+    assert summary["samples"] == 120 and "tracking" in summary["panels"]
+
+
+@pytest.fixture
+def flaky() -> str:
+    """A real HTTP server whose status endpoint fails twice with 503, then answers."""
+    calls = {"n": 0}
+
+    async def status(request: Request) -> JSONResponse:
+        calls["n"] += 1
+        if calls["n"] <= 2:
+            return JSONResponse(
+                {"title": "Database unavailable", "status": 503, "detail": "retry shortly"},
+                status_code=503,
+            )
+        return JSONResponse(
+            {
+                "id": request.path_params["sid"],
+                "status": "queued",
+                "progress": 0.0,
+                "stage": "queued",
+                "calls": calls["n"],
+            }
+        )
+
+    port = free_port()
+    config = uvicorn.Config(
+        Starlette(routes=[Route("/v1/scenarios/{sid}", status)]),
+        host="127.0.0.1",
+        port=port,
+        log_level="warning",
+    )
+    srv = uvicorn.Server(config)
+    thread = threading.Thread(target=srv.run, daemon=True)
+    thread.start()
+    while not srv.started:
+        time.sleep(0.01)
+    yield f"http://127.0.0.1:{port}", calls
+    srv.should_exit = True
+    thread.join(timeout=10)
+
+
+def test_client_retries_a_server_that_fails_twice_then_succeeds(flaky):
+    base, calls = flaky
+    with Client(base, retries=4, backoff_s=0.01) as lb:
+        assert lb.status("abc")["calls"] == 3
+    calls["n"] = 0
+    with Client(base, retries=1, backoff_s=0.01) as lb, pytest.raises(ServerError) as err:
+        lb.status("abc")
+    assert err.value.status == 503 and calls["n"] == 2
+
+
+class _CountingTransport(httpx.HTTPTransport):
+    """The real HTTP transport, counting the requests it sends."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.sent = 0
+
+    def handle_request(self, request: httpx.Request) -> httpx.Response:
+        self.sent += 1
+        return super().handle_request(request)
+
+
+def test_client_retries_connection_errors_then_gives_up():
+    transport = _CountingTransport()
+    port = free_port()  # nothing listens there
+    with (
+        Client(f"http://127.0.0.1:{port}", retries=2, backoff_s=0.01, transport=transport) as lb,
+        pytest.raises(httpx.ConnectError),
+    ):
+        lb.status("abc")
+    assert transport.sent == 3  # the first try and two retries
