@@ -381,6 +381,64 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/plots/{plot}:
+    get:
+      tags:
+      - results
+      summary: Get Plot
+      description: 'A plot of the results, 1200 × 600 px: ``power.png``, ``visibility.svg``, ``access.png``,
+
+        ``soc.png`` (when a battery is modelled); ``start``/``end`` choose the window.'
+      operationId: get_plot_v1_scenarios__scenario_id__plots__plot__get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      - name: plot
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Plot
+      - name: start
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: first instant, UTC
+          title: Start
+        description: first instant, UTC
+      - name: end
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: last instant (inclusive), UTC
+          title: End
+        description: last instant (inclusive), UTC
+      responses:
+        '200':
+          description: power, visibility, access or soc, as .png or .svg
+          content:
+            image/png: {}
+            image/svg+xml: {}
+        '404':
+          description: unknown plot, or no battery modelled (soc)
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
   /v1/presets:
     get:
       tags:

@@ -18,6 +18,8 @@ ROUTES = (
     "/access",
     "/satellites/1/ephemeris",
     "/satellites/1/ephemeris?format=oem",
+    "/plots/power.png",
+    "/plots/visibility.svg",
 )
 
 

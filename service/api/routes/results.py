@@ -187,3 +187,74 @@ def get_ephemeris(
             "impact_time": impact,
         }
     )
+
+
+@router.get(
+    "/plots/{plot}",
+    response_class=Response,
+    responses={
+        200: {
+            "content": {"image/png": {}, "image/svg+xml": {}},
+            "description": "power, visibility, access or soc, as .png or .svg",
+        },
+        404: {"description": "unknown plot, or no battery modelled (soc)"},
+    },
+)
+def get_plot(
+    scenario_id: str,
+    plot: str,
+    store: StoreDep,
+    principal: PrincipalDep,
+    start: Annotated[datetime | None, Query(description="first instant, UTC")] = None,
+    end: Annotated[datetime | None, Query(description="last instant (inclusive), UTC")] = None,
+) -> Response:
+    """A plot of the results, 1200 × 600 px: ``power.png``, ``visibility.svg``, ``access.png``,
+    ``soc.png`` (when a battery is modelled); ``start``/``end`` choose the window."""
+    from service import plots  # matplotlib loads only when a plot is asked for
+
+    name, _, ext = plot.rpartition(".")
+    if name not in plots.PLOTS or ext not in ("png", "svg"):
+        raise ProblemError(
+            404,
+            "Plot not found",
+            f"unknown plot {plot!r}; known: " + ", ".join(f"{p}.png|svg" for p in plots.PLOTS),
+        )
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
+    if scenario.status != "succeeded":
+        raise ResultsNotReady(scenario_id, scenario.status)
+    spec = scenario.spec
+    try:
+        first, stop = samples_between(spec["epoch"], spec["step_s"], spec["samples"], start, end)
+    except ValueError as exc:
+        raise ProblemError(422, "Invalid time window", str(exc)) from None
+    _, available = store.results.summary(scenario_id)
+    wanted = [f for f in plots.PLOT_FIELDS[name] if f in available]
+    if not wanted:
+        raise ProblemError(
+            404,
+            "Plot not available",
+            f"{name}: this scenario has no "
+            f"{' or '.join(plots.PLOT_FIELDS[name])} (no battery modelled?)",
+        )
+    series = store.results.series(scenario_id, wanted, first, stop, 1)
+    windows = (
+        [
+            w
+            for w in store.results.windows(scenario_id)
+            if w["end_index"] >= first and w["start_index"] < stop
+        ]
+        if name == "visibility"
+        else []
+    )
+    times = sample_times_iso(spec["epoch"], spec["step_s"], first, stop, 1)
+    image = plots.render(
+        name,
+        ext,
+        times,
+        series,
+        windows,
+        satellites=len(scenario.satellite_keys),
+        first=first,
+        transmit_power_w=spec["link"]["transmit_power_w"],
+    )
+    return Response(image, media_type="image/png" if ext == "png" else "image/svg+xml")

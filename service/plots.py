@@ -1,0 +1,114 @@
+"""Server-side plots of a scenario's results (matplotlib, Agg): PNG or SVG, 1200 × 600 px.
+
+* ``power`` — harvested power (W) per panel against time, efficiency on the right axis;
+* ``visibility`` — one lane per satellite with its passes, the selected satellite's share of
+  each pass highlighted (the handover picture);
+* ``access`` — number of satellites in view;
+* ``soc`` — battery state of charge, when a battery is modelled.
+"""
+
+from __future__ import annotations
+
+import io
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.dates as mdates
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+__all__ = ["PLOTS", "PLOT_FIELDS", "render"]
+
+PLOTS = ("power", "visibility", "access", "soc")
+PLOT_FIELDS = {
+    "power": ("tracking_harvested_power_w", "fixed_harvested_power_w"),
+    "visibility": ("selected_satellite",),
+    "access": ("visible_count",),
+    "soc": ("soc",),
+}
+_SIZE_IN, _DPI = (12.0, 6.0), 100
+_COLOURS = {"tracking": "#1f77b4", "fixed": "#d62728"}
+
+
+def _figure(title: str) -> tuple[Figure, Axes]:
+    fig = Figure(figsize=_SIZE_IN, dpi=_DPI, layout="constrained")
+    ax = fig.add_subplot()
+    ax.set_title(title)
+    ax.set_xlabel("time (UTC)")
+    ax.grid(True, alpha=0.3)
+    locator = mdates.AutoDateLocator()
+    ax.xaxis.set_major_locator(locator)
+    ax.xaxis.set_major_formatter(mdates.ConciseDateFormatter(locator))
+    return fig, ax
+
+
+def _power(ax: Axes, time: np.ndarray, series: dict, transmit_power_w: float) -> None:
+    for panel in ("tracking", "fixed"):
+        key = f"{panel}_harvested_power_w"
+        if key in series:
+            ax.plot(time, series[key], lw=0.8, color=_COLOURS[panel], label=f"{panel} array")
+    ax.set_ylabel("harvested power (W)")
+    ax.set_ylim(bottom=0.0)
+    ax.legend(loc="lower right")
+    ax.secondary_yaxis(
+        "right", functions=(lambda p: p / transmit_power_w, lambda z: z * transmit_power_w)
+    ).set_ylabel("efficiency ζ = P_H / P_I")
+
+
+def _visibility(
+    ax: Axes, time: np.ndarray, series: dict, windows: list[dict], satellites: int, first: int
+) -> None:
+    step = (time[1] - time[0]) if time.size > 1 else np.timedelta64(60, "s")
+    selected = series["selected_satellite"]
+    for w in windows:
+        start = time[0] + (w["start_index"] - first) * step
+        width = (w["end_index"] - w["start_index"] + 1) * step
+        ax.broken_barh([(start, width)], (w["satellite"] - 0.4, 0.8), color="#c7d7ea")
+    for k in np.unique(selected[selected > 0]):
+        on = np.flatnonzero(selected == k)
+        runs = np.split(on, np.flatnonzero(np.diff(on) > 1) + 1)
+        ax.broken_barh(
+            [(time[r[0]], (r[-1] - r[0] + 1) * step) for r in runs], (k - 0.4, 0.8), color="#ff7f0e"
+        )
+    ax.set_ylim(0.4, satellites + 0.6)
+    ax.set_ylabel("satellite (pale: in view, orange: beaming)")
+
+
+def render(
+    name: str,
+    fmt: str,
+    time_iso: list[str],
+    series: dict[str, np.ndarray],
+    windows: list[dict],
+    *,
+    satellites: int,
+    first: int,
+    transmit_power_w: float,
+) -> bytes:
+    """The plot ``name`` over the given samples, as PNG or SVG bytes."""
+    time = np.array([t.rstrip("Z") for t in time_iso], dtype="datetime64[ms]")
+    titles = {
+        "power": "Harvested power",
+        "visibility": "Visibility and selected satellite",
+        "access": "Satellites in view",
+        "soc": "Battery state of charge",
+    }
+    fig, ax = _figure(titles[name])
+    if name == "power":
+        _power(ax, time, series, transmit_power_w)
+    elif name == "visibility":
+        _visibility(ax, time, series, windows, satellites, first)
+    elif name == "access":
+        ax.step(time, series["visible_count"], where="post", lw=0.8)
+        ax.set_ylabel("satellites in view")
+        ax.set_ylim(bottom=0)
+    else:
+        ax.plot(time, series["soc"], lw=0.9)
+        ax.set_ylabel("state of charge (fraction)")
+        ax.set_ylim(0.0, 1.05)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt)
+    return buf.getvalue()
