@@ -19,6 +19,7 @@ import matplotlib.dates as mdates
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 __all__ = ["PLOTS", "PLOT_FIELDS", "render"]
 
@@ -74,6 +75,7 @@ def _visibility(
             [(time[r[0]], (r[-1] - r[0] + 1) * step) for r in runs], (k - 0.4, 0.8), color="#ff7f0e"
         )
     ax.set_ylim(0.4, satellites + 0.6)
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("satellite (pale: in view, orange: beaming)")
 
 
