@@ -36,8 +36,8 @@ def _propagate(
             states = np.hstack([eph.r_km[j], eph.v_km_s[j]])
             entries[keys[i]] = StoredEphemeris(states, int(eph.impact_index[j]))
     with store.db.write() as s:
-        store.queue.complete(s, claim, worker_id)
         store.results.put_ephemerides(s, entries)
+        store.queue.complete(s, claim, worker_id)
     store.results.evict(store.scenarios.active_keys())
     log.info(
         "propagated",

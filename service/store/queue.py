@@ -18,9 +18,16 @@ from sqlalchemy.orm import Session
 
 from service.store.database import Database
 from service.store.db import now_utc
-from service.store.tables import Scenario, Task
+from service.store.tables import EphemerisEntry, Scenario, Task
 
-__all__ = ["Claim", "LeaseLost", "TaskQueue"]
+__all__ = [
+    "Claim",
+    "LeaseLost",
+    "TaskQueue",
+    "inflight_keys",
+    "release_waiting_analyses",
+    "replan_waiting",
+]
 
 
 class LeaseLost(Exception):
@@ -100,30 +107,14 @@ class TaskQueue:
             self._update_scenario_progress(s, claim.scenario_id)
 
     def complete(self, s: Session, claim: Claim, worker_id: str) -> None:
-        """Mark the task done inside the caller's transaction (which holds its outputs); when the
-        last propagation task of a scenario is done, queue its analysis."""
+        """Mark the task done inside the caller's transaction, which has already added its
+        outputs; queue every analysis whose ephemerides are now all stored."""
         s.get(Scenario, claim.scenario_id, with_for_update=True)  # serialise per scenario
         task = self._owned(s, claim, worker_id)
         task.status, task.progress, task.finished_at = "done", 1.0, now_utc()
         task.lease_expires_at = None
         if claim.kind == "propagate":
-            pending = s.scalars(
-                select(Task.id).where(
-                    Task.scenario_id == claim.scenario_id,
-                    Task.kind == "propagate",
-                    Task.status != "done",
-                )
-            ).first()
-            if pending is None:
-                s.execute(
-                    update(Task)
-                    .where(
-                        Task.scenario_id == claim.scenario_id,
-                        Task.kind == "analyse",
-                        Task.status == "waiting",
-                    )
-                    .values(status="queued")
-                )
+            release_waiting_analyses(s)
             self._update_scenario_progress(s, claim.scenario_id)
 
     def fail(self, claim: Claim, worker_id: str, message: str, retry: bool) -> None:
@@ -189,6 +180,7 @@ class TaskQueue:
                 .where(Task.scenario_id == task.scenario_id, Task.status.in_(("waiting", "queued")))
                 .values(status="cancelled", finished_at=now)
             )
+        replan_waiting(s)
 
     @staticmethod
     def _update_scenario_progress(s: Session, scenario_id: str) -> None:
@@ -205,3 +197,57 @@ class TaskQueue:
         scenario = s.get(Scenario, scenario_id)
         if scenario is not None and scenario.status == "running":
             scenario.progress = min(0.999, 0.9 * p + 0.1 * a)
+
+
+def inflight_keys(s: Session) -> set[str]:
+    """Ephemeris keys that queued or running propagation tasks are producing."""
+    rows = s.execute(
+        select(Task.satellites, Scenario.satellite_keys)
+        .join(Scenario, Task.scenario_id == Scenario.id)
+        .where(Task.kind == "propagate", Task.status.in_(("queued", "running")))
+    )
+    return {keys[i] for satellites, keys in rows for i in satellites}
+
+
+def _waiting_analyses(s: Session) -> list[tuple[Task, list[str]]]:
+    rows = s.execute(
+        select(Task, Scenario.satellite_keys)
+        .join(Scenario, Task.scenario_id == Scenario.id)
+        .where(Task.kind == "analyse", Task.status == "waiting")
+    )
+    return [(task, keys) for task, keys in rows]
+
+
+def _stored(s: Session, keys: list[str]) -> set[str]:
+    return set(s.scalars(select(EphemerisEntry.key).where(EphemerisEntry.key.in_(set(keys)))))
+
+
+def release_waiting_analyses(s: Session) -> None:
+    """Queue each waiting analysis whose satellites' ephemerides are all stored (they may have
+    been computed by another scenario's tasks: identical satellites are propagated once)."""
+    s.flush()
+    for task, keys in _waiting_analyses(s):
+        if len(_stored(s, keys)) == len(set(keys)):
+            task.status = "queued"
+
+
+def replan_waiting(s: Session) -> None:
+    """After a propagation task stopped without output (failed, cancelled), give each waiting
+    analysis a task of its own for the ephemerides nobody is producing any more."""
+    s.flush()
+    producing = inflight_keys(s)
+    now = now_utc()
+    for task, keys in _waiting_analyses(s):
+        stored = _stored(s, keys)
+        orphaned = sorted({keys.index(k) for k in keys if k not in stored and k not in producing})
+        if orphaned:
+            s.add(
+                Task(
+                    scenario_id=task.scenario_id,
+                    kind="propagate",
+                    satellites=orphaned,
+                    status="queued",
+                    created_at=now,
+                )
+            )
+            producing |= {keys[i] for i in orphaned}

@@ -20,6 +20,7 @@ from sqlalchemy.orm import Session
 from service.store.database import Database
 from service.store.db import now_utc
 from service.store.errors import IdempotencyConflict, ScenarioNotFound
+from service.store.queue import inflight_keys, replan_waiting
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario, Task
 
 __all__ = ["ACTIVE", "NewScenario", "ScenarioPage", "ScenarioStore"]
@@ -145,9 +146,10 @@ class ScenarioStore:
         )
         s.add(scenario)
         s.flush()
-        missing, seen = [], set()
+        producing = inflight_keys(s)  # identical satellites of other scenarios: computed once
+        missing, seen = [], set(cached) | producing
         for i, key in enumerate(keys):
-            if key not in cached and key not in seen:
+            if key not in seen:
                 missing.append(i)
                 seen.add(key)
         for b in range(0, len(missing), new.batch_size):
@@ -165,7 +167,7 @@ class ScenarioStore:
                 scenario_id=scenario.id,
                 kind="analyse",
                 satellites=list(range(len(keys))),
-                status="waiting" if missing else "queued",
+                status="queued" if set(keys) <= cached else "waiting",
                 created_at=now,
             )
         )
@@ -226,6 +228,7 @@ class ScenarioStore:
                     )
                     .values(status="cancelled", finished_at=now)
                 )
+                replan_waiting(s)
                 return "cancelled"
             s.execute(delete(Task).where(Task.scenario_id == scenario_id))
             s.execute(delete(IdempotencyRecord).where(IdempotencyRecord.scenario_id == scenario_id))

@@ -228,3 +228,30 @@ def test_failure_while_writing_results_leaves_nothing_partial(client, settings, 
     assert client.get(f"/v1/scenarios/{sid}/summary").status_code == 409
     _drain(settings)  # the analysis was re-queued (attempt 2) and now completes
     assert client.get(f"/v1/scenarios/{sid}/summary").status_code == 200
+
+
+def test_identical_satellites_of_concurrent_scenarios_are_propagated_once(client, settings, store):
+    body = small_scenario()
+    ids = []
+    for power in (500.0, 1000.0, 2000.0):  # a link-only change: same ephemerides
+        body["overrides"]["link"] = {"transmit_power_w": power}
+        ids.append(client.post("/v1/scenarios", json=body).json()["id"])
+    kinds = [[(t.kind, t.status) for t in _tasks(store, sid)] for sid in ids]
+    assert kinds[0] == [("propagate", "queued"), ("propagate", "queued"), ("analyse", "waiting")]
+    assert kinds[1] == kinds[2] == [("analyse", "waiting")]  # waits for the first's ephemerides
+    assert _drain(settings) == 5  # two propagations and three analyses, nothing retried
+    assert all(client.get(f"/v1/scenarios/{sid}").json()["status"] == "succeeded" for sid in ids)
+
+
+def test_waiting_scenario_gets_its_own_propagation_when_the_producer_is_cancelled(
+    client, settings, store
+):
+    body = small_scenario()
+    first = client.post("/v1/scenarios", json=body).json()["id"]
+    body["overrides"]["link"] = {"transmit_power_w": 2000.0}
+    second = client.post("/v1/scenarios", json=body).json()["id"]
+    assert [t.kind for t in _tasks(store, second)] == ["analyse"]
+    client.delete(f"/v1/scenarios/{first}")  # its propagation will never deliver
+    assert sorted(t.kind for t in _tasks(store, second)) == ["analyse", "propagate"]
+    _drain(settings)
+    assert client.get(f"/v1/scenarios/{second}").json()["status"] == "succeeded"
