@@ -439,6 +439,109 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/HTTPValidationError'
+  /v1/sweeps:
+    post:
+      tags:
+      - sweeps
+      summary: Post Sweep
+      description: Create one scenario per grid point; poll ``GET /v1/sweeps/{id}`` for the table.
+      operationId: post_sweep_v1_sweeps_post
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SweepCreate'
+        required: true
+      responses:
+        '202':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SweepPublic'
+        '422':
+          description: invalid grid or point (problem+json)
+  /v1/sweeps/{sweep_id}:
+    get:
+      tags:
+      - sweeps
+      summary: Get Sweep
+      description: The points' summary metrics (JSON, or CSV with ``format=csv`` / ``Accept``).
+      operationId: get_sweep_v1_sweeps__sweep_id__get
+      parameters:
+      - name: sweep_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Sweep Id
+      - name: format
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - json
+            - csv
+            type: string
+          - type: 'null'
+          title: Format
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SweepPublic'
+            text/csv:
+              schema:
+                type: string
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/sweeps/{sweep_id}/plot.{ext}:
+    get:
+      tags:
+      - sweeps
+      summary: Get Sweep Plot
+      description: One metric against the first swept parameter, one line per value of the second.
+      operationId: get_sweep_plot_v1_sweeps__sweep_id__plot__ext__get
+      parameters:
+      - name: sweep_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Sweep Id
+      - name: ext
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Ext
+      - name: metric
+        in: query
+        required: false
+        schema:
+          type: string
+          maxLength: 100
+          default: tracking.mean_efficiency
+          title: Metric
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            image/png: {}
+            image/svg+xml: {}
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
   /v1/presets:
     get:
       tags:
@@ -1380,6 +1483,111 @@ components:
             min_efficiency_linked: 0.33
         samples: 39360
         step_s: 60.0
+    SweepCreate:
+      properties:
+        name:
+          type: string
+          maxLength: 200
+          title: Name
+          default: sweep
+        base:
+          additionalProperties: true
+          type: object
+          title: Base
+        grid:
+          additionalProperties:
+            items: {}
+            type: array
+          type: object
+          maxProperties: 3
+          minProperties: 1
+          title: Grid
+      additionalProperties: false
+      type: object
+      required:
+      - base
+      - grid
+      title: SweepCreate
+      description: 'A base (full spec, or preset + overrides) and a grid: dotted spec path → values.'
+      examples:
+      - base:
+          preset: paper-40-quad
+        grid:
+          link.transmit_power_w:
+          - 500
+          - 1000
+          - 2000
+          link.tx_aperture_m:
+          - 0.2
+          - 0.3
+        name: power × aperture
+    SweepPoint:
+      properties:
+        values:
+          additionalProperties: true
+          type: object
+          title: Values
+        scenario_id:
+          type: string
+          title: Scenario Id
+        status:
+          type: string
+          title: Status
+        metrics:
+          additionalProperties:
+            anyOf:
+            - type: number
+            - type: integer
+            - type: 'null'
+          type: object
+          title: Metrics
+      type: object
+      required:
+      - values
+      - scenario_id
+      - status
+      - metrics
+      title: SweepPoint
+    SweepPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        name:
+          type: string
+          title: Name
+        parameters:
+          items:
+            additionalProperties: true
+            type: object
+          type: array
+          title: Parameters
+        status:
+          type: string
+          enum:
+          - running
+          - succeeded
+          - failed
+          title: Status
+        points:
+          items:
+            $ref: '#/components/schemas/SweepPoint'
+          type: array
+          title: Points
+        links:
+          additionalProperties:
+            type: string
+          type: object
+          title: Links
+      type: object
+      required:
+      - id
+      - name
+      - parameters
+      - status
+      - points
+      - links
+      title: SweepPublic
     TimeseriesPublic:
       properties:
         time:

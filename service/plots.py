@@ -114,3 +114,32 @@ def render(
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt)
     return buf.getvalue()
+
+
+def render_sweep(
+    fmt: str, metric: str, names: list[str], points: list[tuple[dict, float]]
+) -> bytes:
+    """``metric`` against the first parameter, one line per value of the second (if any)."""
+    fig = Figure(figsize=_SIZE_IN, dpi=_DPI, layout="constrained")
+    ax = fig.add_subplot()
+    ax.set_title(f"{metric} over the sweep")
+    ax.set_xlabel(names[0])
+    ax.set_ylabel(metric)
+    ax.grid(True, alpha=0.3)
+    xs = list(dict.fromkeys(v[names[0]] for v, _ in points))
+    numeric = all(isinstance(x, int | float) for x in xs)
+    position = {x: (x if numeric else k) for k, x in enumerate(xs)}
+    groups: dict[str, list[tuple[float, float]]] = {}
+    for values, y in points:
+        label = ", ".join(f"{n} = {values[n]}" for n in names[1:]) or metric
+        groups.setdefault(label, []).append((position[values[names[0]]], y))
+    for label, pairs in groups.items():
+        pairs.sort()
+        ax.plot([p[0] for p in pairs], [p[1] for p in pairs], marker="o", label=label)
+    if not numeric:
+        ax.set_xticks(range(len(xs)), [str(x) for x in xs])
+    if len(groups) > 1:
+        ax.legend()
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt)
+    return buf.getvalue()

@@ -11,7 +11,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.api.errors import install_handlers, problem
 from service.api.metrics import Metrics, MetricsMiddleware
-from service.api.routes import health, presets, results, scenarios, ui
+from service.api.routes import health, presets, results, scenarios, sweeps, ui
 from service.settings import Settings, get_settings
 from service.store import Store
 from workers.satellites import SOFTWARE_VERSION
@@ -89,7 +89,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.metrics = Metrics()
     app.dependency_overrides[get_settings] = lambda: settings
     install_handlers(app)
-    for router in (scenarios.router, results.router, presets.router, health.router, ui.router):
+    for router in (
+        scenarios.router,
+        results.router,
+        sweeps.router,
+        presets.router,
+        health.router,
+        ui.router,
+    ):
         app.include_router(router)
     app.add_middleware(MetricsMiddleware, metrics=app.state.metrics)
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes)

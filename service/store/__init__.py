@@ -15,6 +15,7 @@ from service.store.keys import ANONYMOUS, KeyStore, NewKey, Principal
 from service.store.queue import Claim, LeaseLost, TaskQueue
 from service.store.results import ResultStore, StoredEphemeris
 from service.store.scenarios import NewScenario, ScenarioPage, ScenarioStore
+from service.store.sweeps import SweepNotFound, SweepStore
 
 __all__ = [
     "ANONYMOUS",
@@ -34,6 +35,7 @@ __all__ = [
     "Store",
     "StoreError",
     "StoredEphemeris",
+    "SweepNotFound",
 ]
 
 
@@ -45,6 +47,7 @@ class Store:
         self.db = Database(settings.database_url)
         self.scenarios = ScenarioStore(self.db)
         self.keys = KeyStore(self.db)
+        self.sweeps = SweepStore(self.db)
         self.queue = TaskQueue(self.db, settings.worker_lease_s, settings.task_max_attempts)
         self.results = ResultStore(
             self.db, settings.series_chunk_samples, settings.ephemeris_cache_bytes

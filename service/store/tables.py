@@ -28,6 +28,7 @@ __all__ = [
     "Result",
     "Scenario",
     "SeriesChunk",
+    "Sweep",
     "Task",
 ]
 
@@ -163,4 +164,18 @@ class IdempotencyRecord(Base):
     key: Mapped[str] = mapped_column(String(200), primary_key=True)
     request_sha256: Mapped[str] = mapped_column(String(64))
     scenario_id: Mapped[str] = mapped_column(ForeignKey("scenarios.id", ondelete="CASCADE"))
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+
+
+class Sweep(Base):
+    """A grid of overrides over a base scenario: one scenario per point."""
+
+    __tablename__ = "sweeps"
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    owner: Mapped[str | None] = mapped_column(String(32), nullable=True, index=True)
+    name: Mapped[str] = mapped_column(String(200))
+    base: Mapped[dict] = mapped_column(JSON)
+    parameters: Mapped[list] = mapped_column(JSON)  # [{"path": ..., "values": [...]}]
+    points: Mapped[list] = mapped_column(JSON)  # [{"values": {path: value}, "scenario_id": ...}]
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())

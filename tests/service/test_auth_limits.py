@@ -150,3 +150,15 @@ def test_idempotency_key_returns_the_same_scenario_and_refuses_another_body(secu
         headers={**_auth(keys["bob"]), "Idempotency-Key": "run-42"},
     )
     assert bob.status_code == 202 and bob.json()["id"] != first.json()["id"]
+
+
+def test_another_key_cannot_see_a_sweep(secured):
+    client, _, keys = secured
+    body = {"base": small_scenario(), "grid": {"link.transmit_power_w": [500.0, 1000.0]}}
+    sweep = client.post("/v1/sweeps", json=body, headers=_auth(keys["alice"])).json()["id"]
+    for path in ("", "?format=csv", "/plot.png"):
+        assert (
+            client.get(f"/v1/sweeps/{sweep}{path}", headers=_auth(keys["bob"])).status_code == 404
+        )
+    assert client.get(f"/v1/sweeps/{sweep}", headers=_auth(keys["alice"])).status_code == 200
+    assert client.get(f"/v1/sweeps/{sweep}", headers=_auth(keys["admin"])).status_code == 200

@@ -1,0 +1,197 @@
+"""/v1/sweeps: a base scenario and a grid of overrides; their table and a plot."""
+
+from __future__ import annotations
+
+import csv
+import io
+from typing import Annotated, Any, Literal
+
+from fastapi import APIRouter, Query, Request, Response, status
+from pydantic import BaseModel, Field, field_validator
+
+from service.api.deps import PrincipalDep, SettingsDep, StoreDep
+from service.api.errors import ProblemError
+from service.store import ResultsNotReady, Store
+from service.sweeps import MAX_POINTS, create_sweep, metrics_row
+
+router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
+
+
+class SweepCreate(BaseModel):
+    """A base (full spec, or preset + overrides) and a grid: dotted spec path → values."""
+
+    model_config = {
+        "extra": "forbid",
+        "json_schema_extra": {
+            "examples": [
+                {
+                    "name": "power × aperture",
+                    "base": {"preset": "paper-40-quad"},
+                    "grid": {
+                        "link.transmit_power_w": [500, 1000, 2000],
+                        "link.tx_aperture_m": [0.2, 0.3],
+                    },
+                }
+            ]
+        },
+    }
+
+    name: str = Field("sweep", max_length=200)
+    base: dict[str, Any]
+    grid: dict[str, list[Any]] = Field(min_length=1, max_length=3)
+
+    @field_validator("grid")
+    @classmethod
+    def _bounded(cls, grid: dict[str, list[Any]]) -> dict[str, list[Any]]:
+        total = 1
+        for path, values in grid.items():
+            if not values:
+                raise ValueError(f"{path}: give at least one value")
+            total *= len(values)
+        if total > MAX_POINTS:
+            raise ValueError(f"the grid has {total} points, more than the limit {MAX_POINTS}")
+        return grid
+
+
+class SweepPoint(BaseModel):
+    values: dict[str, Any]
+    scenario_id: str
+    status: str
+    metrics: dict[str, float | int | None]
+
+
+class SweepPublic(BaseModel):
+    id: str
+    name: str
+    parameters: list[dict[str, Any]]
+    status: Literal["running", "succeeded", "failed"]
+    points: list[SweepPoint]
+    links: dict[str, str]
+
+
+def _links(sweep_id: str) -> dict[str, str]:
+    return {
+        "self": f"/v1/sweeps/{sweep_id}",
+        "csv": f"/v1/sweeps/{sweep_id}?format=csv",
+        "plot": f"/v1/sweeps/{sweep_id}/plot.png?metric=tracking.mean_efficiency",
+    }
+
+
+@router.post(
+    "",
+    status_code=status.HTTP_202_ACCEPTED,
+    response_model=SweepPublic,
+    responses={422: {"description": "invalid grid or point (problem+json)"}},
+)
+def post_sweep(
+    body: SweepCreate,
+    store: StoreDep,
+    settings: SettingsDep,
+    principal: PrincipalDep,
+    response: Response,
+) -> SweepPublic:
+    """Create one scenario per grid point; poll ``GET /v1/sweeps/{id}`` for the table."""
+    sweep = create_sweep(store, settings, principal, name=body.name, base=body.base, grid=body.grid)
+    response.headers["Location"] = f"/v1/sweeps/{sweep.id}"
+    return _table(store, sweep.id, principal.owner_filter)
+
+
+def _table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
+    sweep, scenarios = store.sweeps.get(sweep_id, owner)
+    points = []
+    for p in sweep.points:
+        sc = scenarios.get(p["scenario_id"])
+        state = sc.status if sc is not None else "deleted"
+        summary = None
+        if state == "succeeded":
+            try:
+                summary, _ = store.results.summary(sc.id)
+            except ResultsNotReady:
+                state = "running"
+        points.append(
+            SweepPoint(
+                values=p["values"],
+                scenario_id=p["scenario_id"],
+                status=state,
+                metrics=metrics_row(summary),
+            )
+        )
+    states = {p.status for p in points}
+    overall = (
+        "succeeded"
+        if states == {"succeeded"}
+        else "running"
+        if states & {"queued", "running"}
+        else "failed"
+    )
+    return SweepPublic(
+        id=sweep.id,
+        name=sweep.name,
+        parameters=sweep.parameters,
+        status=overall,
+        points=points,
+        links=_links(sweep.id),
+    )
+
+
+@router.get(
+    "/{sweep_id}",
+    response_model=SweepPublic,
+    responses={200: {"content": {"text/csv": {"schema": {"type": "string"}}}}},
+)
+def get_sweep(
+    sweep_id: str,
+    request: Request,
+    store: StoreDep,
+    principal: PrincipalDep,
+    format: Annotated[Literal["json", "csv"] | None, Query()] = None,
+) -> Any:
+    """The points' summary metrics (JSON, or CSV with ``format=csv`` / ``Accept``)."""
+    table = _table(store, sweep_id, principal.owner_filter)
+    if format == "csv" or (format is None and "text/csv" in request.headers.get("accept", "")):
+        names = [p["path"] for p in table.parameters]
+        metrics = sorted({k for p in table.points for k in p.metrics})
+        buf = io.StringIO()
+        writer = csv.writer(buf)
+        writer.writerow([*names, "scenario_id", "status", *metrics])
+        for p in table.points:
+            writer.writerow(
+                [
+                    *(p.values[n] for n in names),
+                    p.scenario_id,
+                    p.status,
+                    *(p.metrics.get(m, "") for m in metrics),
+                ]
+            )
+        return Response(buf.getvalue(), media_type="text/csv")
+    return table
+
+
+@router.get(
+    "/{sweep_id}/plot.{ext}",
+    response_class=Response,
+    responses={200: {"content": {"image/png": {}, "image/svg+xml": {}}}},
+)
+def get_sweep_plot(
+    sweep_id: str,
+    ext: str,
+    store: StoreDep,
+    principal: PrincipalDep,
+    metric: Annotated[str, Query(max_length=100)] = "tracking.mean_efficiency",
+) -> Response:
+    """One metric against the first swept parameter, one line per value of the second."""
+    from service.plots import render_sweep
+
+    if ext not in ("png", "svg"):
+        raise ProblemError(404, "Plot not found", "the sweep plot is plot.png or plot.svg")
+    table = _table(store, sweep_id, principal.owner_filter)
+    done = [p for p in table.points if metric in p.metrics]
+    if not done:
+        raise ProblemError(
+            409 if table.status == "running" else 422,
+            "No data to plot",
+            f"no finished point has the metric {metric!r}",
+        )
+    names = [p["path"] for p in table.parameters]
+    image = render_sweep(ext, metric, names, [(p.values, p.metrics[metric]) for p in done])
+    return Response(image, media_type="image/png" if ext == "png" else "image/svg+xml")

@@ -1,0 +1,101 @@
+"""Parameter sweeps: a base scenario and a grid of overrides → one scenario per point.
+
+A grid maps dotted spec paths to value lists, e.g. ``{"link.transmit_power_w": [500, 1000],
+"link.tx_aperture_m": [0.2, 0.3]}``; points are the Cartesian product, in row-major order of
+the parameters as given. ``"preset"`` swaps the base preset (a constellation sweep). Every
+point is resolved and validated before anything is stored; the scenarios then share cached
+ephemerides, so a link-only sweep propagates each satellite once.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+from service.api.errors import ProblemError
+from service.settings import Settings
+from service.spec import merge_patch
+from service.store import Principal, Store
+from service.submission import check_limits, resolve_body, submit
+
+__all__ = ["MAX_POINTS", "create_sweep", "metrics_row", "point_bodies"]
+
+MAX_POINTS = 200
+
+
+def _nested(path: str, value: Any) -> dict:
+    out: Any = value
+    for key in reversed(path.split(".")):
+        out = {key: out}
+    return out
+
+
+def point_bodies(base: dict, grid: dict[str, list]) -> list[tuple[dict, dict]]:
+    """(values of the point, request body) for every point of the grid."""
+    names = list(grid)
+    out = []
+    for combo in itertools.product(*(grid[n] for n in names)):
+        values = dict(zip(names, combo, strict=True))
+        body = dict(base)
+        for path, value in values.items():
+            if path == "preset":
+                if "preset" not in body:
+                    raise ProblemError(
+                        422,
+                        "Invalid sweep",
+                        "grid.preset: the base must be a preset request to sweep over presets",
+                    )
+                body["preset"] = value
+            elif "preset" in body:
+                body["overrides"] = merge_patch(body.get("overrides", {}), _nested(path, value))
+            else:
+                body = merge_patch(body, _nested(path, value))
+        out.append((values, body))
+    return out
+
+
+def create_sweep(
+    store: Store,
+    settings: Settings,
+    principal: Principal,
+    *,
+    name: str,
+    base: dict,
+    grid: dict[str, list],
+) -> Any:
+    points = point_bodies(base, grid)
+    specs = []
+    for k, (values, body) in enumerate(points):
+        try:
+            spec = resolve_body(body)
+            check_limits(spec, settings)
+        except ProblemError as exc:
+            raise ProblemError(exc.status, exc.title, f"point {k} {values}: {exc.detail}") from None
+        specs.append(spec)
+    made = [submit(store, settings, spec, principal)[0].id for spec in specs]
+    return store.sweeps.create(
+        name=name,
+        base=base,
+        owner=principal.key_id,
+        parameters=[{"path": p, "values": v} for p, v in grid.items()],
+        points=[
+            {"values": values, "scenario_id": sid}
+            for (values, _), sid in zip(points, made, strict=True)
+        ],
+    )
+
+
+def metrics_row(summary: dict | None) -> dict[str, float | int | None]:
+    """The point's summary flattened: access figures, handovers, per-panel power metrics."""
+    if summary is None:
+        return {}
+    row: dict[str, float | int | None] = {
+        "access_rate": summary["access"]["access_rate"],
+        "los_loss_minutes": summary["access"]["los_loss_minutes"],
+        "longest_outage_minutes": summary["access"]["longest_outage_minutes"],
+        "handovers": summary["handovers"],
+    }
+    for panel, values in summary["panels"].items():
+        for key in ("mean_harvested_power_w", "mean_efficiency", "energy_wh"):
+            row[f"{panel}.{key}"] = values[key]
+    return row

@@ -1,0 +1,66 @@
+"""Sweeps: one scenario per grid point, a link-only sweep propagates once, the table (JSON
+and CSV) and its plot, refusals, and ownership."""
+
+from __future__ import annotations
+
+import pytest
+from sqlalchemy import select
+
+from service.store.tables import Task
+from tests.service.conftest import small_scenario
+from tests.service.test_worker_queue import _drain
+
+GRID = {
+    "link.transmit_power_w": [250.0, 500.0, 1000.0, 2000.0, 4000.0],
+    "link.tx_aperture_m": [0.2, 0.3],
+}
+
+
+def test_ten_point_link_sweep_runs_exactly_one_propagation(client, settings, store):
+    r = client.post("/v1/sweeps", json={"name": "link", "base": small_scenario(), "grid": GRID})
+    assert r.status_code == 202
+    sweep = r.json()
+    assert len(sweep["points"]) == 10 and sweep["status"] == "running"
+    ids = [p["scenario_id"] for p in sweep["points"]]
+    with store.db.read() as s:
+        propagations = s.scalars(
+            select(Task).where(Task.scenario_id.in_(ids), Task.kind == "propagate")
+        ).all()
+    assert sum(len(t.satellites) for t in propagations) == 4  # each satellite once, in all
+    _drain(settings)
+    table = client.get(f"/v1/sweeps/{sweep['id']}").json()
+    assert table["status"] == "succeeded"
+    by_values = {
+        (p["values"]["link.transmit_power_w"], p["values"]["link.tx_aperture_m"]): p["metrics"]
+        for p in table["points"]
+    }
+    low, high = by_values[(500.0, 0.3)], by_values[(1000.0, 0.3)]
+    assert high["tracking.mean_harvested_power_w"] == pytest.approx(
+        2 * low["tracking.mean_harvested_power_w"], rel=1e-12
+    )
+    assert low["access_rate"] == high["access_rate"]
+    text = client.get(f"/v1/sweeps/{sweep['id']}", params={"format": "csv"}).text
+    rows = text.strip().splitlines()
+    assert rows[0].startswith("link.transmit_power_w,link.tx_aperture_m,scenario_id,status")
+    assert len(rows) == 11
+    png = client.get(
+        f"/v1/sweeps/{sweep['id']}/plot.png", params={"metric": "tracking.mean_efficiency"}
+    )
+    assert png.status_code == 200 and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_sweeps_are_422_and_store_nothing(client):
+    before = len(client.get("/v1/scenarios", params={"limit": 200}).json()["data"])
+    bad = [
+        {"base": small_scenario(), "grid": {}},
+        {"base": small_scenario(), "grid": {"link.transmit_power_w": []}},
+        {"base": small_scenario(), "grid": {"samples": list(range(2, 300))}},
+        {"base": small_scenario(), "grid": {"link.transmit_power_w": [1000.0, -5.0]}},
+    ]
+    for body in bad:
+        r = client.post("/v1/sweeps", json=body)
+        assert r.status_code == 422, body
+        assert r.headers["content-type"] == "application/problem+json"
+    assert "point 1" in client.post("/v1/sweeps", json=bad[3]).json()["detail"]
+    assert len(client.get("/v1/scenarios", params={"limit": 200}).json()["data"]) == before
+    assert client.get("/v1/sweeps/nope").status_code == 404
