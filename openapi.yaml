@@ -1066,10 +1066,22 @@ components:
                 walker: '#/components/schemas/WalkerConstellation'
           - type: 'null'
           title: Constellation
+        oem:
+          anyOf:
+          - items:
+              type: string
+            type: array
+            maxItems: 100
+            minItems: 1
+          - type: 'null'
+          title: Oem
+          description: CCSDS OEM 2.0 KVN texts (CENTER_NAME = MOON)
       additionalProperties: false
       type: object
       title: Satellites
-      description: Exactly one of ``elements`` or ``constellation``.
+      description: 'Exactly one of ``elements``, ``constellation`` or ``oem`` (CCSDS OEM 2.0 KVN texts,
+
+        one satellite per OBJECT_ID in order of first appearance; no propagation is done).'
     ScenarioAccepted:
       properties:
         id:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 __all__ = [
     "MAX_SAMPLES",
@@ -106,16 +106,32 @@ Constellation = Annotated[StudyConstellation | WalkerConstellation, Field(discri
 
 
 class Satellites(_Model):
-    """Exactly one of ``elements`` or ``constellation``."""
+    """Exactly one of ``elements``, ``constellation`` or ``oem`` (CCSDS OEM 2.0 KVN texts,
+    one satellite per OBJECT_ID in order of first appearance; no propagation is done)."""
 
     elements: list[ElementsSpec] | None = Field(None, min_length=1, max_length=MAX_SATELLITES)
     constellation: Constellation | None = None
+    oem: list[str] | None = Field(
+        None,
+        min_length=1,
+        max_length=100,
+        description="CCSDS OEM 2.0 KVN texts (CENTER_NAME = MOON)",
+    )
+
+    @field_validator("oem")
+    @classmethod
+    def _parse_oem(cls, texts: list[str] | None) -> list[str] | None:
+        if texts is not None:
+            from workers.astro.oem import objects  # plain parsing, no compiled code
+
+            objects(texts)  # raises OemError (a ValueError) naming the line or keyword
+        return texts
 
     @model_validator(mode="after")
     def _exactly_one(self) -> Satellites:
-        given = [k for k in ("elements", "constellation") if getattr(self, k) is not None]
+        given = [k for k in ("elements", "constellation", "oem") if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError("give exactly one of 'elements' or 'constellation'")
+            raise ValueError("give exactly one of 'elements', 'constellation' or 'oem'")
         if self.elements is not None and len({e.frame for e in self.elements}) > 1:
             raise ValueError("all elements of one scenario must be given in one frame")
         return self
@@ -260,6 +276,10 @@ class ScenarioSpec(_Model):
         sats = self.satellites
         if sats.elements is not None:
             return len(sats.elements)
+        if sats.oem is not None:
+            from workers.astro.oem import objects
+
+            return len(objects(sats.oem))
         c = sats.constellation
         return c.count if isinstance(c, StudyConstellation) else c.total
 

@@ -71,13 +71,29 @@ def integrator_of(spec: ScenarioSpec, threads: int = 2) -> IntegratorSettings:
     return IntegratorSettings(max_step_s=spec.force_model.integrator.max_step_s, threads=threads)
 
 
+def oem_batch(spec: ScenarioSpec, indices: list[int]) -> Ephemeris:
+    """Uploaded OEM satellites at 0-based ``indices``, interpolated onto the grid (no
+    propagation)."""
+    from workers.astro.oem import objects, states_on_grid
+
+    grid = grid_of(spec)
+    found = objects(spec.satellites.oem)
+    states = np.stack([states_on_grid(found[i][1], grid.t_tdb_s, found[i][0]) for i in indices])
+    return Ephemeris(
+        grid.t_tdb_s, states[:, :, :3], states[:, :, 3:], np.full(len(indices), -1, dtype=np.int64)
+    )
+
+
 def propagate_batch(
     spec: ScenarioSpec,
     indices: list[int],
     threads: int = 2,
     progress: ProgressCallback | None = None,
 ) -> Ephemeris:
-    """Propagate the satellites at 0-based ``indices`` of the spec."""
+    """Propagate the satellites at 0-based ``indices`` of the spec (uploaded OEM satellites
+    are interpolated instead)."""
+    if spec.satellites.oem is not None:
+        return oem_batch(spec, indices)
     states = satellite_states(spec)[indices]
     return propagate(
         states,

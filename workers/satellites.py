@@ -67,9 +67,33 @@ def element_set(spec: ScenarioSpec) -> ElementSet:
     )
 
 
+def _oem_keys(spec: ScenarioSpec) -> list[str]:
+    from workers.astro.oem import objects
+
+    grid = json.dumps(
+        {
+            "epoch": spec.epoch.isoformat(),
+            "step_s": spec.step_s,
+            "samples": spec.samples,
+            "software": SOFTWARE_VERSION,
+        }
+    ).encode()
+    keys = []
+    for object_id, segments in objects(spec.satellites.oem):
+        digest = hashlib.sha256(grid + object_id.encode())
+        for seg in segments:
+            digest.update(f"{seg.frame}|{seg.interpolation}|{seg.degree}".encode())
+            digest.update(seg.t_tdb_s.tobytes() + seg.states.tobytes())
+        keys.append(digest.hexdigest())
+    return keys
+
+
 def propagation_keys(spec: ScenarioSpec) -> list[str]:
     """SHA-256 of everything that determines each satellite's ephemeris: its elements and
-    frame, the epoch and grid, the force model and integrator, the software and data."""
+    frame, the epoch and grid, the force model and integrator, the software and data (for
+    uploaded OEM satellites: their records and the grid)."""
+    if spec.satellites.oem is not None:
+        return _oem_keys(spec)
     els = element_set(spec)
     common = {
         "epoch": spec.epoch.isoformat(),
