@@ -49,23 +49,37 @@ def _propagate(
     )
 
 
-def _analyse(
-    store: Store, claim: Claim, worker_id: str, spec: ScenarioSpec, progress: Progress
-) -> None:
-    keys = store.scenarios.get(claim.scenario_id).satellite_keys
+_LAST_EPHEMERIS: dict[tuple[str, ...], Ephemeris] = {}
+
+
+def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Ephemeris:
+    """The scenario's stored ephemerides as one array. The last set is kept in memory, since
+    the points of a sweep (and reruns with another link) analyse the same satellites."""
+    wanted = tuple(keys)
+    if wanted in _LAST_EPHEMERIS:
+        return _LAST_EPHEMERIS[wanted]
     stored = store.results.get_ephemerides(keys)
     missing = [k for k in keys if k not in stored]
     if missing:
         raise RuntimeError(f"{len(missing)} ephemerides missing from the cache (evicted?)")
-    progress(0.3)
     states = np.stack([stored[k].states for k in keys])
     eph = Ephemeris(
-        grid_of(spec).t_tdb_s,
+        t_tdb_s,
         states[:, :, :3],
         states[:, :, 3:],
         np.array([stored[k].impact_index for k in keys], dtype=np.int64),
     )
-    del stored
+    _LAST_EPHEMERIS.clear()
+    _LAST_EPHEMERIS[wanted] = eph
+    return eph
+
+
+def _analyse(
+    store: Store, claim: Claim, worker_id: str, spec: ScenarioSpec, progress: Progress
+) -> None:
+    keys = store.scenarios.get(claim.scenario_id).satellite_keys
+    eph = _ephemeris_for(store, keys, grid_of(spec).t_tdb_s)
+    progress(0.3)
     result = analyse(spec, eph)
     progress(0.8)
     with store.db.write() as s:
