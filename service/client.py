@@ -20,7 +20,8 @@ import asyncio
 import sys
 import time
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from typing import Any
 
 import httpx
@@ -179,7 +180,90 @@ def _retry_delay(exc: Exception, attempt: int, retries: int, backoff_s: float) -
     return backoff_s * 2**attempt
 
 
-class Client:
+@dataclass(frozen=True)
+class _Call:
+    """One request of the API and how to read its answer (shared by both clients)."""
+
+    method: str
+    path: str
+    decode: Callable[[httpx.Response], Any]
+    params: dict[str, Any] | None = None
+    body: Any = None
+    headers: dict[str, str] | None = None
+
+
+def _json(r: httpx.Response) -> Any:
+    return r.json()
+
+
+def _scenario(sid: str, tail: str = "") -> str:
+    return f"/v1/scenarios/{sid}{tail}"
+
+
+def _submit_call(
+    spec: dict | None, preset: str | None, overrides: dict | None, idempotency_key: str | None
+) -> _Call:
+    return _Call(
+        "POST",
+        "/v1/scenarios",
+        lambda r: r.json()["id"],
+        body=_submission(spec, preset, overrides),
+        headers={"Idempotency-Key": idempotency_key or uuid.uuid4().hex},
+    )
+
+
+def _status_call(sid: str) -> _Call:
+    return _Call("GET", _scenario(sid), _json)
+
+
+def _summary_call(sid: str) -> _Call:
+    return _Call("GET", _scenario(sid, "/summary"), _json)
+
+
+def _timeseries_call(
+    sid: str, start: str | None, end: str | None, stride: int, fields: list[str] | None
+) -> _Call:
+    return _Call(
+        "GET",
+        _scenario(sid, "/timeseries"),
+        lambda r: _series(r.json()),
+        params=_query(start, end, stride, fields),
+    )
+
+
+def _access_call(sid: str) -> _Call:
+    return _Call("GET", _scenario(sid, "/access"), _json)
+
+
+def _ephemeris_call(sid: str, n: int) -> _Call:
+    return _Call(
+        "GET", _scenario(sid, f"/satellites/{n}/ephemeris"), lambda r: _ephemeris(r.json())
+    )
+
+
+def _oem_call(sid: str, n: int) -> _Call:
+    return _Call(
+        "GET",
+        _scenario(sid, f"/satellites/{n}/ephemeris"),
+        lambda r: r.text,
+        params={"format": "oem"},
+    )
+
+
+def _delete_call(sid: str) -> _Call:
+    return _Call("DELETE", _scenario(sid), lambda r: r.json()["outcome"])
+
+
+class _Base:
+    def __init__(self, retries: int, backoff_s: float) -> None:
+        self.retries, self.backoff_s = retries, backoff_s
+
+    @staticmethod
+    def _headers(api_key: str | None) -> dict[str, str]:
+        return {"Authorization": f"Bearer {api_key}"} if api_key else {}
+
+
+class Client(_Base):
     """Synchronous client. ``api_key`` is sent as ``Authorization: Bearer``."""
 
     def __init__(
@@ -192,11 +276,13 @@ class Client:
         backoff_s: float = 0.5,
         transport: httpx.BaseTransport | None = None,
     ) -> None:
-        headers = {"Authorization": f"Bearer {api_key}"} if api_key else {}
+        super().__init__(retries, backoff_s)
         self._http = httpx.Client(
-            base_url=base_url, headers=headers, timeout=timeout_s, transport=transport
+            base_url=base_url,
+            headers=self._headers(api_key),
+            timeout=timeout_s,
+            transport=transport,
         )
-        self.retries, self.backoff_s = retries, backoff_s
 
     def __enter__(self) -> Client:
         return self
@@ -207,11 +293,21 @@ class Client:
     def close(self) -> None:
         self._http.close()
 
-    def _request(self, method: str, path: str, **kwargs: Any) -> httpx.Response:
+    def _run(self, call: _Call) -> Any:
         attempt = 0
         while True:
             try:
-                return _check(self._http.request(method, path, **kwargs))
+                return call.decode(
+                    _check(
+                        self._http.request(
+                            call.method,
+                            call.path,
+                            params=call.params,
+                            json=call.body,
+                            headers=call.headers,
+                        )
+                    )
+                )
             except (httpx.HTTPError, LunarBeamError) as exc:  # the final ones are re-raised
                 time.sleep(_retry_delay(exc, attempt, self.retries, self.backoff_s))
                 attempt += 1
@@ -225,12 +321,10 @@ class Client:
         idempotency_key: str | None = None,
     ) -> str:
         """Submit a full spec or a preset with overrides; returns the scenario id."""
-        headers = {"Idempotency-Key": idempotency_key or uuid.uuid4().hex}
-        body = _submission(spec, preset, overrides)
-        return self._request("POST", "/v1/scenarios", json=body, headers=headers).json()["id"]
+        return self._run(_submit_call(spec, preset, overrides, idempotency_key))
 
     def status(self, scenario_id: str) -> dict[str, Any]:
-        return self._request("GET", f"/v1/scenarios/{scenario_id}").json()
+        return self._run(_status_call(scenario_id))
 
     def wait(
         self,
@@ -247,7 +341,7 @@ class Client:
         return status
 
     def summary(self, scenario_id: str) -> dict[str, Any]:
-        return self._request("GET", f"/v1/scenarios/{scenario_id}/summary").json()
+        return self._run(_summary_call(scenario_id))
 
     def timeseries(
         self,
@@ -258,40 +352,34 @@ class Client:
         stride: int = 1,
         fields: list[str] | None = None,
     ) -> dict[str, np.ndarray]:
-        r = self._request(
-            "GET",
-            f"/v1/scenarios/{scenario_id}/timeseries",
-            params=_query(start, end, stride, fields),
-        )
-        return _series(r.json())
+        """Columns as numpy arrays, ``time`` as datetime64[ms] (UTC)."""
+        return self._run(_timeseries_call(scenario_id, start, end, stride, fields))
 
     def access(self, scenario_id: str) -> list[dict[str, Any]]:
-        return self._request("GET", f"/v1/scenarios/{scenario_id}/access").json()
+        return self._run(_access_call(scenario_id))
 
     def ephemeris(self, scenario_id: str, satellite: int) -> dict[str, Any]:
-        path = f"/v1/scenarios/{scenario_id}/satellites/{satellite}/ephemeris"
-        return _ephemeris(self._request("GET", path).json())
+        return self._run(_ephemeris_call(scenario_id, satellite))
 
     def oem(self, scenario_id: str, satellite: int) -> str:
-        path = f"/v1/scenarios/{scenario_id}/satellites/{satellite}/ephemeris"
-        return self._request("GET", path, params={"format": "oem"}).text
+        return self._run(_oem_call(scenario_id, satellite))
+
+    def delete(self, scenario_id: str) -> str:
+        return self._run(_delete_call(scenario_id))
 
     def scenarios(self, status: str | None = None) -> Iterator[dict[str, Any]]:
         """Every scenario, newest first, following the cursors."""
         params: dict[str, Any] = {"limit": 200, **({"status": status} if status else {})}
         while True:
-            page = self._request("GET", "/v1/scenarios", params=params).json()
+            page = self._run(_Call("GET", "/v1/scenarios", _json, params=dict(params)))
             yield from page["data"]
             if not page["next_cursor"]:
                 return
             params["cursor"] = page["next_cursor"]
 
-    def delete(self, scenario_id: str) -> str:
-        return self._request("DELETE", f"/v1/scenarios/{scenario_id}").json()["outcome"]
 
-
-class AsyncClient:
-    """Asynchronous twin of :class:`Client` (same methods, awaitable)."""
+class AsyncClient(_Base):
+    """Asynchronous twin of :class:`Client`: the same requests (``_Call``), awaited."""
 
     def __init__(
         self,
@@ -303,26 +391,35 @@ class AsyncClient:
         backoff_s: float = 0.5,
         transport: httpx.AsyncBaseTransport | None = None,
     ) -> None:
-        headers = {"Authorization": f"Bearer {api_key}"} if api_key else {}
+        super().__init__(retries, backoff_s)
         self._http = httpx.AsyncClient(
-            base_url=base_url, headers=headers, timeout=timeout_s, transport=transport
+            base_url=base_url,
+            headers=self._headers(api_key),
+            timeout=timeout_s,
+            transport=transport,
         )
-        self.retries, self.backoff_s = retries, backoff_s
 
     async def __aenter__(self) -> AsyncClient:
         return self
 
     async def __aexit__(self, *exc: object) -> None:
-        await self.aclose()
-
-    async def aclose(self) -> None:
         await self._http.aclose()
 
-    async def _request(self, method: str, path: str, **kwargs: Any) -> httpx.Response:
+    async def _run(self, call: _Call) -> Any:
         attempt = 0
         while True:
             try:
-                return _check(await self._http.request(method, path, **kwargs))
+                return call.decode(
+                    _check(
+                        await self._http.request(
+                            call.method,
+                            call.path,
+                            params=call.params,
+                            json=call.body,
+                            headers=call.headers,
+                        )
+                    )
+                )
             except (httpx.HTTPError, LunarBeamError) as exc:  # the final ones are re-raised
                 await asyncio.sleep(_retry_delay(exc, attempt, self.retries, self.backoff_s))
                 attempt += 1
@@ -335,14 +432,10 @@ class AsyncClient:
         overrides: dict | None = None,
         idempotency_key: str | None = None,
     ) -> str:
-        headers = {"Idempotency-Key": idempotency_key or uuid.uuid4().hex}
-        r = await self._request(
-            "POST", "/v1/scenarios", json=_submission(spec, preset, overrides), headers=headers
-        )
-        return r.json()["id"]
+        return await self._run(_submit_call(spec, preset, overrides, idempotency_key))
 
     async def status(self, scenario_id: str) -> dict[str, Any]:
-        return (await self._request("GET", f"/v1/scenarios/{scenario_id}")).json()
+        return await self._run(_status_call(scenario_id))
 
     async def wait(
         self,
@@ -358,7 +451,7 @@ class AsyncClient:
         return status
 
     async def summary(self, scenario_id: str) -> dict[str, Any]:
-        return (await self._request("GET", f"/v1/scenarios/{scenario_id}/summary")).json()
+        return await self._run(_summary_call(scenario_id))
 
     async def timeseries(
         self,
@@ -369,23 +462,16 @@ class AsyncClient:
         stride: int = 1,
         fields: list[str] | None = None,
     ) -> dict[str, np.ndarray]:
-        r = await self._request(
-            "GET",
-            f"/v1/scenarios/{scenario_id}/timeseries",
-            params=_query(start, end, stride, fields),
-        )
-        return _series(r.json())
+        return await self._run(_timeseries_call(scenario_id, start, end, stride, fields))
 
     async def access(self, scenario_id: str) -> list[dict[str, Any]]:
-        return (await self._request("GET", f"/v1/scenarios/{scenario_id}/access")).json()
+        return await self._run(_access_call(scenario_id))
 
     async def ephemeris(self, scenario_id: str, satellite: int) -> dict[str, Any]:
-        path = f"/v1/scenarios/{scenario_id}/satellites/{satellite}/ephemeris"
-        return _ephemeris((await self._request("GET", path)).json())
+        return await self._run(_ephemeris_call(scenario_id, satellite))
 
     async def oem(self, scenario_id: str, satellite: int) -> str:
-        path = f"/v1/scenarios/{scenario_id}/satellites/{satellite}/ephemeris"
-        return (await self._request("GET", path, params={"format": "oem"})).text
+        return await self._run(_oem_call(scenario_id, satellite))
 
     async def delete(self, scenario_id: str) -> str:
-        return (await self._request("DELETE", f"/v1/scenarios/{scenario_id}")).json()["outcome"]
+        return await self._run(_delete_call(scenario_id))

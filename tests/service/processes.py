@@ -7,7 +7,9 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
 import httpx
 
@@ -70,3 +72,32 @@ def wait_until_serving(base_url: str, timeout: float = 60.0) -> None:
             return False
 
     wait_for(up, timeout, f"{base_url} to serve")
+
+
+@contextmanager
+def serving_a_succeeded_scenario(folder: Path) -> Iterator[tuple[str, str]]:
+    """A live ``lunarbeam serve`` (no workers) whose SQLite database in ``folder`` holds one
+    succeeded small scenario; yields (base URL, scenario id)."""
+    from service.settings import Settings
+    from service.store import Store
+    from service.store.migrate import upgrade
+    from service.submission import resolve_body, submit
+    from tests.service.conftest import small_scenario
+    from tests.service.test_worker_queue import _drain
+
+    url = f"sqlite:///{folder / 'served.db'}"
+    upgrade(url)
+    settings = Settings(database_url=url, batch_satellites=4)
+    store = Store(settings)
+    scenario, _ = submit(store, settings, resolve_body(small_scenario()))
+    store.close()
+    _drain(settings)
+    port = free_port()
+    server = start(
+        ["serve", "--port", str(port)], lunarbeam_env(url, LUNARBEAM_EMBEDDED_WORKERS="0")
+    )
+    try:
+        wait_until_serving(f"http://127.0.0.1:{port}")
+        yield f"http://127.0.0.1:{port}", scenario.id
+    finally:
+        stop(server)

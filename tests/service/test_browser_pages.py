@@ -6,17 +6,12 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-from service.settings import Settings
-from service.store import Store
-from service.store.migrate import upgrade
-from service.submission import resolve_body, submit
-from tests.service.conftest import small_scenario
-from tests.service.processes import free_port, lunarbeam_env, start, stop, wait_until_serving
-from tests.service.test_worker_queue import _drain
+from tests.service.processes import serving_a_succeeded_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "artifacts"
@@ -35,24 +30,9 @@ FLAGS = [
 
 
 @pytest.fixture(scope="module")
-def live(tmp_path_factory) -> dict[str, str]:
-    """A live server whose database holds one succeeded scenario."""
-    url = f"sqlite:///{tmp_path_factory.mktemp('pages') / 'pages.db'}"
-    upgrade(url)
-    settings = Settings(database_url=url, batch_satellites=4)
-    store = Store(settings)
-    scenario, _ = submit(store, settings, resolve_body(small_scenario()))
-    store.close()
-    _drain(settings)
-    port = free_port()
-    server = start(
-        ["serve", "--port", str(port)], lunarbeam_env(url, LUNARBEAM_EMBEDDED_WORKERS="0")
-    )
-    try:
-        wait_until_serving(f"http://127.0.0.1:{port}")
-        yield {"base": f"http://127.0.0.1:{port}", "id": scenario.id}
-    finally:
-        stop(server)
+def live(tmp_path_factory) -> Iterator[dict[str, str]]:
+    with serving_a_succeeded_scenario(tmp_path_factory.mktemp("pages")) as (base, sid):
+        yield {"base": base, "id": sid}
 
 
 def _chromium(*args: str, profile: Path) -> str:

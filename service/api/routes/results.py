@@ -21,7 +21,8 @@ from service.api.schemas import (
     TimeseriesPublic,
 )
 from service.oem import tdb_iso, write_oem
-from service.store import EphemerisUnavailable, ResultsNotReady
+from service.store import EphemerisUnavailable, Principal, ResultsNotReady, Store
+from service.store.tables import Scenario
 from service.time_grid import sample_times_iso, samples_between, tdb_offsets
 
 router = APIRouter(prefix="/v1/scenarios/{scenario_id}", tags=["results"])
@@ -35,6 +36,25 @@ class ORJSONResponse(Response):
 
     def render(self, content: object) -> bytes:
         return orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
+def _succeeded_window(
+    store: Store,
+    scenario_id: str,
+    principal: Principal,
+    start: datetime | None,
+    end: datetime | None,
+) -> tuple[Scenario, int, int]:
+    """The caller's succeeded scenario and the [first, stop) samples of the window."""
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
+    if scenario.status != "succeeded":
+        raise ResultsNotReady(scenario_id, scenario.status)
+    spec = scenario.spec
+    try:
+        first, stop = samples_between(spec["epoch"], spec["step_s"], spec["samples"], start, end)
+    except ValueError as exc:
+        raise ProblemError(422, "Invalid time window", str(exc)) from None
+    return scenario, first, stop
 
 
 @router.get(
@@ -82,14 +102,8 @@ def get_timeseries(
 ) -> Response:
     """Columnar samples ``{"time": [...], "<field>": [...]}``; ``text/csv`` by ``Accept``
     or ``format=csv``. Unlinked samples have ``selected_satellite`` 0 and zero range/power."""
-    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != "succeeded":
-        raise ResultsNotReady(scenario_id, scenario.status)
+    scenario, first, stop = _succeeded_window(store, scenario_id, principal, start, end)
     spec = scenario.spec
-    try:
-        first, stop = samples_between(spec["epoch"], spec["step_s"], spec["samples"], start, end)
-    except ValueError as exc:
-        raise ProblemError(422, "Invalid time window", str(exc)) from None
     names = [f.strip() for f in fields.split(",") if f.strip()] if fields else None
     try:
         columns = store.results.series(scenario_id, names, first, stop, stride)
@@ -219,14 +233,8 @@ def get_plot(
             "Plot not found",
             f"unknown plot {plot!r}; known: " + ", ".join(f"{p}.png|svg" for p in plots.PLOTS),
         )
-    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != "succeeded":
-        raise ResultsNotReady(scenario_id, scenario.status)
+    scenario, first, stop = _succeeded_window(store, scenario_id, principal, start, end)
     spec = scenario.spec
-    try:
-        first, stop = samples_between(spec["epoch"], spec["step_s"], spec["samples"], start, end)
-    except ValueError as exc:
-        raise ProblemError(422, "Invalid time window", str(exc)) from None
     _, available = store.results.summary(scenario_id)
     wanted = [f for f in plots.PLOT_FIELDS[name] if f in available]
     if not wanted:
