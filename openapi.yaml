@@ -859,6 +859,30 @@ components:
       additionalProperties: false
       type: object
       title: ForceModelSpec
+    FormationPublic:
+      properties:
+        max_phase_deviation_deg:
+          type: number
+          title: Max Phase Deviation Deg
+          description: largest departure of a neighbour spacing from the nominal spacing, any plane
+        max_phase_deviation_deg_by_plane:
+          additionalProperties:
+            type: number
+          type: object
+          title: Max Phase Deviation Deg By Plane
+        min_altitude_km:
+          type: number
+          title: Min Altitude Km
+        max_altitude_km:
+          type: number
+          title: Max Altitude Km
+      type: object
+      required:
+      - max_phase_deviation_deg
+      - max_phase_deviation_deg_by_plane
+      - min_altitude_km
+      - max_altitude_km
+      title: FormationPublic
     Gravity:
       properties:
         field:
@@ -908,6 +932,35 @@ components:
       - azimuth_deg
       - elevation_deg
       title: HorizonPoint
+    InitialisationPublic:
+      properties:
+        mode:
+          type: string
+          enum:
+          - osculating
+          - mean_rate
+          title: Mode
+        adjustments_m:
+          anyOf:
+          - items:
+              type: number
+            type: array
+          - type: 'null'
+          title: Adjustments M
+        max_abs_adjustment_m:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Max Abs Adjustment M
+        max_rate_mismatch_rad_s:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Max Rate Mismatch Rad S
+      type: object
+      required:
+      - mode
+      title: InitialisationPublic
     Integrator:
       properties:
         max_step_s:
@@ -1076,6 +1129,15 @@ components:
           - type: 'null'
           title: Oem
           description: CCSDS OEM 2.0 KVN texts (CENTER_NAME = MOON)
+        initialisation:
+          type: string
+          enum:
+          - osculating
+          - mean_rate
+          title: Initialisation
+          description: 'osculating: the elements as given (the study''s way); mean_rate: initial semi-major
+            axes tuned so that every satellite keeps the nominal orbit''s mean rate'
+          default: osculating
       additionalProperties: false
       type: object
       title: Satellites
@@ -1470,6 +1532,14 @@ components:
             type: integer
           type: array
           title: Impacted Satellites
+        initialisation:
+          anyOf:
+          - $ref: '#/components/schemas/InitialisationPublic'
+          - type: 'null'
+        formation:
+          anyOf:
+          - $ref: '#/components/schemas/FormationPublic'
+          - type: 'null'
       type: object
       required:
       - samples

@@ -34,12 +34,20 @@ def _study(count: int, planes: str) -> dict[str, Any]:
     }
 
 
+def _drift_free(count: int) -> dict[str, Any]:
+    body = _study(count, "quad")
+    body["name"] = f"drift-free-{count}-quad"
+    body["satellites"]["initialisation"] = "mean_rate"
+    return body
+
+
 PRESETS: dict[str, dict[str, Any]] = {
     "paper-single-sat": {
         "name": "paper-single-sat",
         "satellites": {"elements": [{"raan_deg": 0.0, "ta_deg": 0.0}]},
     },
     **{f"paper-{k}-{p}": _study(k, p) for k in (30, 40) for p in _PLANES},
+    **{f"drift-free-{k}-quad": _drift_free(k) for k in (30, 40)},
 }
 PRESET_DESCRIPTIONS = {
     "paper-single-sat": "The study's single satellite: ν 0°, Ω 0°.",
@@ -50,6 +58,10 @@ PRESET_DESCRIPTIONS = {
     },
 }
 PRESET_DESCRIPTIONS["paper-40-quad"] += " (the benchmark)."
+for _k in (30, 40):
+    PRESET_DESCRIPTIONS[f"drift-free-{_k}-quad"] = (
+        f"The study's {_k}-satellite quad layout deployed drift-free (mean_rate initialisation)"
+    )
 
 
 def preset_body(name: str) -> dict[str, Any]:

@@ -117,6 +117,11 @@ class Satellites(_Model):
         max_length=100,
         description="CCSDS OEM 2.0 KVN texts (CENTER_NAME = MOON)",
     )
+    initialisation: Literal["osculating", "mean_rate"] = Field(
+        "osculating",
+        description="osculating: the elements as given (the study's way); mean_rate: initial "
+        "semi-major axes tuned so that every satellite keeps the nominal orbit's mean rate",
+    )
 
     @field_validator("oem")
     @classmethod
@@ -132,6 +137,8 @@ class Satellites(_Model):
         given = [k for k in ("elements", "constellation", "oem") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError("give exactly one of 'elements', 'constellation' or 'oem'")
+        if self.oem is not None and self.initialisation != "osculating":
+            raise ValueError("initialisation applies to elements and constellations, not oem")
         if self.elements is not None and len({e.frame for e in self.elements}) > 1:
             raise ValueError("all elements of one scenario must be given in one frame")
         return self

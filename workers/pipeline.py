@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from service.spec import ScenarioSpec
+from workers.astro.constants import R_MOON_MEAN_KM
 from workers.astro.elements import cartesian_from_elements
 from workers.astro.forces.model import ForceModel, SpacecraftSurface
 from workers.astro.frames import Frame, rotation_to_icrf
@@ -23,6 +24,7 @@ from workers.astro.site import Site
 from workers.astro.time import SampleGrid
 from workers.mission import access, link, metrics, selection
 from workers.mission.energy import BatteryModel, simulate
+from workers.mission.formation import argument_of_latitude_rad, phase_deviation_deg
 from workers.satellites import element_set, propagation_keys
 
 __all__ = [
@@ -94,6 +96,29 @@ def propagate_batch(
     are interpolated instead)."""
     if spec.satellites.oem is not None:
         return oem_batch(spec, indices)
+    if spec.satellites.initialisation == "mean_rate":
+        from dataclasses import replace
+
+        from workers.initialisation import mean_rate_states
+
+        tuned = mean_rate_states(
+            element_set(spec),
+            indices,
+            grid_of(spec),
+            force_model_of(spec),
+            load_field(spec.force_model.gravity.field, 0).gm_km3_s2,
+            integrator_of(spec, threads),
+        )
+        eph = propagate(
+            tuned.states,
+            grid_of(spec),
+            force_model_of(spec),
+            settings=integrator_of(spec, threads),
+            progress=progress,
+        )
+        return replace(
+            eph, adjustment_m=tuned.adjustment_m, rate_mismatch_rad_s=tuned.rate_mismatch_rad_s
+        )
     states = satellite_states(spec)[indices]
     return propagate(
         states,
@@ -129,6 +154,41 @@ def link_parameters(spec: ScenarioSpec) -> link.LinkParameters:
 
 def _panel_model(spec: ScenarioSpec, panel: str) -> str:
     return "tracking" if panel == "tracking" else spec.fixed_model
+
+
+def _initialisation_summary(spec: ScenarioSpec, eph: Ephemeris) -> dict:
+    out: dict = {"mode": spec.satellites.initialisation}
+    if eph.adjustment_m is not None:
+        out.update(
+            adjustments_m=[float(x) for x in eph.adjustment_m],
+            max_abs_adjustment_m=float(np.abs(eph.adjustment_m).max()),
+            max_rate_mismatch_rad_s=float(np.abs(eph.rate_mismatch_rad_s).max()),
+        )
+    return out
+
+
+def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[dict, np.ndarray]:
+    """Phase spread between neighbours in each plane, and the altitude range, over the window
+    (satellites that impacted are left out)."""
+    els = element_set(spec)
+    flying = eph.impact_index < 0
+    radius = np.linalg.norm(eph.r_km, axis=2)
+    valid = eph.valid
+    altitude = radius[valid] - R_MOON_MEAN_KM
+    deviation = np.zeros(eph.t_tdb_s.size)
+    by_plane: dict[str, float] = {}
+    if flying.sum() >= 2:
+        u = argument_of_latitude_rad(eph.r_km[flying], eph.v_km_s[flying])
+        deviation, per_plane = phase_deviation_deg(
+            u, els.plane[flying], (els.ta_rad + els.argp_rad)[flying]
+        )
+        by_plane = {str(p + 1): v for p, v in per_plane.items()}
+    return {
+        "max_phase_deviation_deg": float(deviation.max()),
+        "max_phase_deviation_deg_by_plane": by_plane,
+        "min_altitude_km": float(altitude.min()),
+        "max_altitude_km": float(altitude.max()),
+    }, deviation
 
 
 def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
@@ -203,6 +263,9 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
             "minutes_at_empty": res.minutes_at_empty,
         }
     summary["impacted_satellites"] = [int(k + 1) for k in np.flatnonzero(eph.impact_index >= 0)]
+    summary["initialisation"] = _initialisation_summary(spec, eph)
+    if spec.satellites.oem is None:
+        summary["formation"], series["phase_deviation_deg"] = _formation(spec, eph)
     windows = [
         {
             "satellite": w.satellite,
@@ -219,28 +282,65 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
     return AnalysisResult(summary, series, windows)
 
 
+@dataclass(frozen=True)
+class SatelliteRecord:
+    """One satellite's states (N, 6) in km and km/s, first impacted sample (−1 if none), and
+    what its propagation reported besides (``adjustment_m``, ``rate_mismatch_rad_s``)."""
+
+    states: np.ndarray
+    impact_index: int
+    meta: dict | None = None
+
+
+def records_of(eph: Ephemeris) -> list[SatelliteRecord]:
+    out = []
+    for j in range(eph.r_km.shape[0]):
+        meta = None
+        if eph.adjustment_m is not None:
+            meta = {
+                "adjustment_m": float(eph.adjustment_m[j]),
+                "rate_mismatch_rad_s": float(eph.rate_mismatch_rad_s[j]),
+            }
+        out.append(
+            SatelliteRecord(np.hstack([eph.r_km[j], eph.v_km_s[j]]), int(eph.impact_index[j]), meta)
+        )
+    return out
+
+
+def ephemeris_from_rows(t_tdb_s: np.ndarray, rows: list) -> Ephemeris:
+    """One Ephemeris from per-satellite records (anything with states, impact_index, meta)."""
+    states = np.stack([r.states for r in rows])
+    metas = [r.meta for r in rows]
+    tuned = all(m is not None for m in metas)
+    return Ephemeris(
+        t_tdb_s,
+        states[:, :, :3],
+        states[:, :, 3:],
+        np.array([r.impact_index for r in rows], dtype=np.int64),
+        adjustment_m=np.array([m["adjustment_m"] for m in metas]) if tuned else None,
+        rate_mismatch_rad_s=(
+            np.array([m["rate_mismatch_rad_s"] for m in metas]) if tuned else None
+        ),
+    )
+
+
 def run_scenario(
     spec: ScenarioSpec,
     progress: ProgressCallback | None = None,
-    cache: dict[str, tuple[np.ndarray, int]] | None = None,
+    cache: dict[str, SatelliteRecord] | None = None,
 ) -> tuple[Ephemeris, AnalysisResult]:
     """The whole pipeline in-process: propagate every satellite, then analyse.
 
-    ``cache`` (propagation key → (states (N, 6), impact index)) lets several runs share
+    ``cache`` (propagation key → :class:`SatelliteRecord`) lets several runs share
     satellites, as the service's ephemeris cache does.
     """
     keys = propagation_keys(spec)
     cache = {} if cache is None else cache
     todo = sorted({keys.index(k) for k in keys if k not in cache})
     if todo:
-        eph = propagate_batch(spec, todo, progress=progress)
-        for j, i in enumerate(todo):
-            cache[keys[i]] = (np.hstack([eph.r_km[j], eph.v_km_s[j]]), int(eph.impact_index[j]))
-    states = np.stack([cache[k][0] for k in keys])
-    full = Ephemeris(
-        grid_of(spec).t_tdb_s,
-        states[:, :, :3],
-        states[:, :, 3:],
-        np.array([cache[k][1] for k in keys], dtype=np.int64),
-    )
+        for i, record in zip(
+            todo, records_of(propagate_batch(spec, todo, progress=progress)), strict=True
+        ):
+            cache[keys[i]] = record
+    full = ephemeris_from_rows(grid_of(spec).t_tdb_s, [cache[k] for k in keys])
     return full, analyse(spec, full)

@@ -103,7 +103,12 @@ def propagation_keys(spec: ScenarioSpec) -> list[str]:
         "software": SOFTWARE_VERSION,
         "data": data_manifest(),
         "frame": els.frame,
+        "initialisation": spec.satellites.initialisation,
     }
+    if spec.satellites.initialisation == "mean_rate":  # the target rate is the nominal orbit's
+        common["nominal"] = [
+            float(getattr(els, f)[0]).hex() for f in ("a_km", "e", "i_rad", "raan_rad", "argp_rad")
+        ]
     keys = []
     for k in range(els.count):
         sat = [

@@ -15,7 +15,13 @@ import numpy as np
 from service.spec import ScenarioSpec
 from service.store import Claim, Store, StoredEphemeris
 from workers.astro.propagation import Ephemeris
-from workers.pipeline import analyse, grid_of, propagate_batch
+from workers.pipeline import (
+    analyse,
+    ephemeris_from_rows,
+    grid_of,
+    propagate_batch,
+    records_of,
+)
 
 __all__ = ["run_task"]
 
@@ -32,9 +38,8 @@ def _propagate(
     entries: dict[str, StoredEphemeris] = {}
     if todo:
         eph = propagate_batch(spec, todo, threads=threads, progress=progress)
-        for j, i in enumerate(todo):
-            states = np.hstack([eph.r_km[j], eph.v_km_s[j]])
-            entries[keys[i]] = StoredEphemeris(states, int(eph.impact_index[j]))
+        for i, record in zip(todo, records_of(eph), strict=True):
+            entries[keys[i]] = StoredEphemeris(record.states, record.impact_index, record.meta)
     with store.db.write() as s:
         store.results.put_ephemerides(s, entries)
         store.queue.complete(s, claim, worker_id)
@@ -62,13 +67,7 @@ def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Epheme
     missing = [k for k in keys if k not in stored]
     if missing:
         raise RuntimeError(f"{len(missing)} ephemerides missing from the cache (evicted?)")
-    states = np.stack([stored[k].states for k in keys])
-    eph = Ephemeris(
-        t_tdb_s,
-        states[:, :, :3],
-        states[:, :, 3:],
-        np.array([stored[k].impact_index for k in keys], dtype=np.int64),
-    )
+    eph = ephemeris_from_rows(t_tdb_s, [stored[k] for k in keys])
     _LAST_EPHEMERIS.clear()
     _LAST_EPHEMERIS[wanted] = eph
     return eph

@@ -87,6 +87,22 @@ class BatteryPublic(BaseModel):
     minutes_at_empty: float
 
 
+class FormationPublic(BaseModel):
+    max_phase_deviation_deg: float = Field(
+        description="largest departure of a neighbour spacing from the nominal spacing, any plane"
+    )
+    max_phase_deviation_deg_by_plane: dict[str, float]
+    min_altitude_km: float
+    max_altitude_km: float
+
+
+class InitialisationPublic(BaseModel):
+    mode: Literal["osculating", "mean_rate"]
+    adjustments_m: list[float] | None = None
+    max_abs_adjustment_m: float | None = None
+    max_rate_mismatch_rad_s: float | None = None
+
+
 class SummaryPublic(BaseModel):
     """DESIGN.md §5 metrics (fractions, not percent)."""
 
@@ -124,6 +140,8 @@ class SummaryPublic(BaseModel):
     panels: dict[str, PanelPublic]
     battery: BatteryPublic | None = None
     impacted_satellites: list[int] = Field(default_factory=list)
+    initialisation: InitialisationPublic | None = None
+    formation: FormationPublic | None = None
 
 
 class AccessWindowPublic(BaseModel):

@@ -27,11 +27,13 @@ __all__ = ["ResultStore", "StoredEphemeris"]
 
 
 class StoredEphemeris:
-    """States (samples, 6) in km and km/s (MOON_ICRF) and the first impacted sample (−1)."""
+    """States (samples, 6) in km and km/s (MOON_ICRF), the first impacted sample (−1), and
+    what the propagation reported besides (``adjustment_m``, ``rate_mismatch_rad_s``)."""
 
-    def __init__(self, states: np.ndarray, impact_index: int) -> None:
+    def __init__(self, states: np.ndarray, impact_index: int, meta: dict | None = None) -> None:
         self.states = states
         self.impact_index = impact_index
+        self.meta = meta
 
 
 class ResultStore:
@@ -60,6 +62,7 @@ class ResultStore:
                     impact_index=eph.impact_index,
                     data=data,
                     size_bytes=len(data),
+                    meta=eph.meta,
                     created_at=now,
                     last_used_at=now,
                 )
@@ -70,7 +73,9 @@ class ResultStore:
         with self.db.read() as s:
             rows = list(s.scalars(select(EphemerisEntry).where(EphemerisEntry.key.in_(unique))))
         out = {
-            r.key: StoredEphemeris(blobs.decode(r.data, "<f8", (r.samples, 6)), r.impact_index)
+            r.key: StoredEphemeris(
+                blobs.decode(r.data, "<f8", (r.samples, 6)), r.impact_index, r.meta
+            )
             for r in rows
         }
         if out:

@@ -137,6 +137,7 @@ class EphemerisEntry(Base):
     impact_index: Mapped[int] = mapped_column(Integer)
     data: Mapped[bytes] = mapped_column(LargeBinary)  # zlib float64 (samples, 6), km and km/s
     size_bytes: Mapped[int] = mapped_column(Integer)
+    meta: Mapped[dict | None] = mapped_column(JSON, nullable=True)  # e.g. initial a adjustment
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())
     last_used_at: Mapped[datetime] = mapped_column(UTCDateTime(), index=True)
 

@@ -255,3 +255,20 @@ def test_waiting_scenario_gets_its_own_propagation_when_the_producer_is_cancelle
     assert sorted(t.kind for t in _tasks(store, second)) == ["analyse", "propagate"]
     _drain(settings)
     assert client.get(f"/v1/scenarios/{second}").json()["status"] == "succeeded"
+
+
+def test_drift_free_scenario_reports_its_adjustments_and_formation(client, settings):
+    body = small_scenario()
+    body["overrides"]["satellites"]["initialisation"] = "mean_rate"
+    body["overrides"]["satellites"]["constellation"]["raan_deg"] = [0.0]
+    sid = client.post("/v1/scenarios", json=body).json()["id"]
+    _drain(settings)
+    summary = client.get(f"/v1/scenarios/{sid}/summary").json()
+    init = summary["initialisation"]
+    assert init["mode"] == "mean_rate" and len(init["adjustments_m"]) == 4
+    assert init["adjustments_m"][0] == 0.0 and init["max_rate_mismatch_rad_s"] < 1e-11
+    formation = summary["formation"]
+    assert set(formation["max_phase_deviation_deg_by_plane"]) == {"1"}
+    assert 0.0 < formation["min_altitude_km"] < formation["max_altitude_km"] < 200.0
+    series = client.get(f"/v1/scenarios/{sid}/timeseries", params={"fields": "phase_deviation_deg"})
+    assert len(series.json()["phase_deviation_deg"]) == 120

@@ -65,6 +65,10 @@ class Ephemeris:
     v_km_s: np.ndarray
     impact_index: np.ndarray
     frame: Frame = Frame.MOON_ICRF
+    # Set when the initial states were tuned (workers.initialisation): per satellite, the
+    # semi-major-axis change (m) and the residual mean-rate mismatch (rad/s).
+    adjustment_m: np.ndarray | None = None
+    rate_mismatch_rad_s: np.ndarray | None = None
 
     @property
     def valid(self) -> np.ndarray:
