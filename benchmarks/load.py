@@ -175,7 +175,7 @@ def main() -> None:
                 served = client.get(f"/v1/scenarios/{sid}/summary").json()
                 _, local = run_scenario(resolve_body(body))
                 checked += 1
-                mismatched += served != {**local.summary, "battery": None}
+                mismatched += served != local.summary
             print(f"summaries checked against in-process runs: {checked}, mismatches: {mismatched}")
     finally:
         stop(server)

@@ -78,4 +78,4 @@ def test_scenario_survives_a_database_restart(postgres_url, tmp_path):
             served = client.get(f"/v1/scenarios/{sid}/summary").json()
     finally:
         stop(worker)
-    assert {**served, "battery": None} == {**_cli_summary(body, tmp_path), "battery": None}
+    assert served == _cli_summary(body, tmp_path)

@@ -78,7 +78,7 @@ def test_end_to_end_over_http_equals_lunarbeam_run(tmp_path):
     finally:
         stop(server)
     local = _cli_summary(body, tmp_path)
-    assert served == {**local, "battery": None}
+    assert served == local
 
 
 def test_two_workers_share_one_scenario_on_postgresql(postgres_url, tmp_path):
@@ -90,17 +90,26 @@ def test_two_workers_share_one_scenario_on_postgresql(postgres_url, tmp_path):
     spec = resolve_body(body)
     sid = submit(client_store, client_store.settings, spec)[0].id
     env = lunarbeam_env(postgres_url, LUNARBEAM_WORKER_THREADS="1")
-    workers = [start(["worker"], env)]
+    import psycopg
+
+    # Hold the ephemeris table: a worker that has claimed a batch then waits on its first read
+    # there, so the second worker must claim another batch (SKIP LOCKED) — whatever their
+    # start-up times. Released once both hold a task.
+    blocker = psycopg.connect(postgres_url.replace("postgresql+psycopg://", "postgresql://"))
+    blocker.execute("LOCK TABLE ephemerides IN ACCESS EXCLUSIVE MODE")
+    workers = [start(["worker"], env), start(["worker"], env)]
     try:
-        # The second worker starts once the first is busy, so both must share the 4 batches.
         wait_for(
-            lambda: any(t.status == "running" for t in _tasks(postgres_url, sid)),
-            60,
-            "the first worker to claim a task",
+            lambda: (
+                len({t.worker_id for t in _tasks(postgres_url, sid) if t.status == "running"}) == 2
+            ),
+            120,
+            "both workers to claim",
         )
-        workers.append(start(["worker"], env))
+        blocker.rollback()
         wait_for(lambda: _status(postgres_url, sid) in ("succeeded", "failed"), 180, "finish")
     finally:
+        blocker.close()
         for w in workers:
             stop(w)
     assert _status(postgres_url, sid) == "succeeded"

@@ -13,9 +13,11 @@ __all__ = ["argument_of_latitude_rad", "mean_rate_rad_s", "phase_deviation_deg"]
 
 
 def argument_of_latitude_rad(r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray:
-    """u for (..., 3) positions and velocities in an inertial frame, in (−π, π]."""
+    """u for (..., 3) positions and velocities in an inertial frame, in (−π, π] (a state
+    without angular momentum is measured in the equator plane)."""
     h = np.cross(r_km, v_km_s)
-    h_hat = h / np.linalg.norm(h, axis=-1, keepdims=True)
+    h_norm = np.linalg.norm(h, axis=-1, keepdims=True)
+    h_hat = np.where(h_norm > 0, h / np.where(h_norm > 0, h_norm, 1.0), [0.0, 0.0, 1.0])
     node = np.cross(np.broadcast_to([0.0, 0.0, 1.0], h.shape), h_hat)
     norm = np.linalg.norm(node, axis=-1, keepdims=True)
     node = np.where(norm > 1e-12, node / np.where(norm > 0, norm, 1.0), [1.0, 0.0, 0.0])

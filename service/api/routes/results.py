@@ -60,6 +60,7 @@ def _succeeded_window(
 @router.get(
     "/summary",
     response_model=SummaryPublic,
+    response_model_exclude_none=True,
     responses={409: {"description": "scenario not finished (problem+json)"}},
 )
 def get_summary(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> SummaryPublic:
