@@ -30,14 +30,7 @@ import httpx
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.service.processes import (
-    free_port,
-    lunarbeam_env,
-    start,
-    stop,
-    wait_for,
-    wait_until_serving,
-)
+from tests.service.processes import live_server, wait_for
 
 
 def _percentile(values: list[float], q: float) -> float:
@@ -80,68 +73,63 @@ def main() -> None:
     parser.add_argument("--clients", type=int, default=50)
     parser.add_argument("--interval", type=float, default=0.5, help="pause between polls, s")
     args = parser.parse_args()
-    port = free_port()
-    base = f"http://127.0.0.1:{port}"
-    with tempfile.TemporaryDirectory() as tmp:
-        env = lunarbeam_env(
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        live_server(
             f"sqlite:///{tmp}/bench.db",
             LUNARBEAM_EMBEDDED_WORKERS="1",
             LUNARBEAM_BATCH_SATELLITES="40",
+        ) as base,
+    ):
+        body = {
+            "preset": "paper-40-quad",
+            "overrides": {"force_model": {"gravity": {"degree": 8, "order": 8}}},
+        }
+        sid = httpx.post(f"{base}/v1/scenarios", json=body).json()["id"]
+        status_url = f"{base}/v1/scenarios/{sid}"
+        wait_for(
+            lambda: httpx.get(status_url).json()["status"] == "succeeded",
+            900,
+            "the benchmark scenario",
         )
-        server = start(["serve", "--port", str(port)], env)
-        try:
-            wait_until_serving(base)
-            body = {
-                "preset": "paper-40-quad",
-                "overrides": {"force_model": {"gravity": {"degree": 8, "order": 8}}},
-            }
-            sid = httpx.post(f"{base}/v1/scenarios", json=body).json()["id"]
-            status_url = f"{base}/v1/scenarios/{sid}"
-            wait_for(
-                lambda: httpx.get(status_url).json()["status"] == "succeeded",
-                900,
-                "the benchmark scenario",
-            )
-            with httpx.Client(base_url=base, timeout=30.0) as client:
-                day = []
-                for k in range(200):
-                    start_t = f"2025-01-{1 + k % 27:02d}T00:00:00Z"
-                    end_t = f"2025-01-{1 + k % 27:02d}T23:59:00Z"
-                    t0 = time.perf_counter()
-                    r = client.get(
-                        f"/v1/scenarios/{sid}/timeseries", params={"start": start_t, "end": end_t}
-                    )
-                    day.append(time.perf_counter() - t0)
-                    assert len(r.json()["time"]) == 1440
-                full = []
-                for _ in range(10):
-                    t0 = time.perf_counter()
-                    r = client.get(f"/v1/scenarios/{sid}/timeseries")
-                    full.append(time.perf_counter() - t0)
-                    assert len(r.json()["time"]) == 39360
-            print(
-                f"timeseries, one day (1440 samples, all fields): p50 "
-                f"{_percentile(day, 0.5) * 1000:.1f} ms, p99 {_percentile(day, 0.99) * 1000:.1f} ms"
-            )
-            print(
-                f"timeseries, whole window (39360 samples, all fields): median "
-                f"{statistics.median(full) * 1000:.0f} ms, max {max(full) * 1000:.0f} ms "
-                f"({len(r.content) / 1e6:.1f} MB)"
-            )
-            for interval in (args.interval, 0.0):
-                count, errors, lat = asyncio.run(
-                    _poll(status_url, args.clients, args.poll_seconds, interval)
+        with httpx.Client(base_url=base, timeout=30.0) as client:
+            day = []
+            for k in range(200):
+                start_t = f"2025-01-{1 + k % 27:02d}T00:00:00Z"
+                end_t = f"2025-01-{1 + k % 27:02d}T23:59:00Z"
+                t0 = time.perf_counter()
+                r = client.get(
+                    f"/v1/scenarios/{sid}/timeseries", params={"start": start_t, "end": end_t}
                 )
-                how = f"each every {interval:g} s" if interval else "closed loop, no pause"
-                print(
-                    f"status polling, {args.clients} clients ({how}) for "
-                    f"{args.poll_seconds:.0f} s: {count} requests "
-                    f"({count / args.poll_seconds:.0f}/s), {errors} errors, p50 "
-                    f"{_percentile(lat, 0.5) * 1000:.1f} ms, "
-                    f"p99 {_percentile(lat, 0.99) * 1000:.1f} ms"
-                )
-        finally:
-            stop(server)
+                day.append(time.perf_counter() - t0)
+                assert len(r.json()["time"]) == 1440
+            full = []
+            for _ in range(10):
+                t0 = time.perf_counter()
+                r = client.get(f"/v1/scenarios/{sid}/timeseries")
+                full.append(time.perf_counter() - t0)
+                assert len(r.json()["time"]) == 39360
+        print(
+            f"timeseries, one day (1440 samples, all fields): p50 "
+            f"{_percentile(day, 0.5) * 1000:.1f} ms, p99 {_percentile(day, 0.99) * 1000:.1f} ms"
+        )
+        print(
+            f"timeseries, whole window (39360 samples, all fields): median "
+            f"{statistics.median(full) * 1000:.0f} ms, max {max(full) * 1000:.0f} ms "
+            f"({len(r.content) / 1e6:.1f} MB)"
+        )
+        for interval in (args.interval, 0.0):
+            count, errors, lat = asyncio.run(
+                _poll(status_url, args.clients, args.poll_seconds, interval)
+            )
+            how = f"each every {interval:g} s" if interval else "closed loop, no pause"
+            print(
+                f"status polling, {args.clients} clients ({how}) for "
+                f"{args.poll_seconds:.0f} s: {count} requests "
+                f"({count / args.poll_seconds:.0f}/s), {errors} errors, p50 "
+                f"{_percentile(lat, 0.5) * 1000:.1f} ms, "
+                f"p99 {_percentile(lat, 0.99) * 1000:.1f} ms"
+            )
 
 
 if __name__ == "__main__":

@@ -75,6 +75,20 @@ def wait_until_serving(base_url: str, timeout: float = 60.0) -> None:
 
 
 @contextmanager
+def live_server(database_url: str, **env: str) -> Iterator[str]:
+    """A live ``lunarbeam serve`` on a free loopback port; yields its base URL and stops it
+    (and its embedded workers) afterwards. ``env`` adds ``LUNARBEAM_*`` settings."""
+    port = free_port()
+    server = start(["serve", "--port", str(port)], lunarbeam_env(database_url, **env))
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_until_serving(base)
+        yield base
+    finally:
+        stop(server)
+
+
+@contextmanager
 def serving_a_succeeded_scenario(folder: Path) -> Iterator[tuple[str, str]]:
     """A live ``lunarbeam serve`` (no workers) whose SQLite database in ``folder`` holds one
     succeeded small scenario; yields (base URL, scenario id)."""
@@ -92,12 +106,5 @@ def serving_a_succeeded_scenario(folder: Path) -> Iterator[tuple[str, str]]:
     scenario, _ = submit(store, settings, resolve_body(small_scenario()))
     store.close()
     _drain(settings)
-    port = free_port()
-    server = start(
-        ["serve", "--port", str(port)], lunarbeam_env(url, LUNARBEAM_EMBEDDED_WORKERS="0")
-    )
-    try:
-        wait_until_serving(f"http://127.0.0.1:{port}")
-        yield f"http://127.0.0.1:{port}", scenario.id
-    finally:
-        stop(server)
+    with live_server(url, LUNARBEAM_EMBEDDED_WORKERS="0") as base:
+        yield base, scenario.id
