@@ -542,6 +542,57 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/HTTPValidationError'
+  /v1/designs:
+    post:
+      tags:
+      - designs
+      summary: Post Design
+      description: 'One scenario per candidate K (the study''s layout over the given planes); poll
+
+        ``GET /v1/designs/{id}`` for the table and ``chosen_k``.'
+      operationId: post_design_v1_designs_post
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/DesignRequest'
+        required: true
+      responses:
+        '202':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignPublic'
+        '422':
+          description: bad requirement, planes or K range
+  /v1/designs/{design_id}:
+    get:
+      tags:
+      - designs
+      summary: Get Design
+      description: K → access rate, longest outage, mean efficiencies; the chosen (smallest) K.
+      operationId: get_design_v1_designs__design_id__get
+      parameters:
+      - name: design_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Design Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignPublic'
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
   /v1/presets:
     get:
       tags:
@@ -738,6 +789,168 @@ components:
       - load_w
       - capacity_wh
       title: BatterySpec
+    DesignPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        status:
+          type: string
+          title: Status
+        chosen_k:
+          anyOf:
+          - type: integer
+          - type: 'null'
+          title: Chosen K
+        requirement:
+          additionalProperties: true
+          type: object
+          title: Requirement
+        rows:
+          items:
+            $ref: '#/components/schemas/DesignRow'
+          type: array
+          title: Rows
+        links:
+          additionalProperties:
+            type: string
+          type: object
+          title: Links
+      type: object
+      required:
+      - id
+      - status
+      - chosen_k
+      - requirement
+      - rows
+      - links
+      title: DesignPublic
+    DesignRequest:
+      properties:
+        name:
+          type: string
+          maxLength: 200
+          title: Name
+          default: design
+        planes_raan_deg:
+          items:
+            type: number
+          type: array
+          maxItems: 12
+          minItems: 1
+          title: Planes Raan Deg
+        altitude_km:
+          type: number
+          maximum: 5000.0
+          exclusiveMinimum: 10.0
+          title: Altitude Km
+          default: 100.0
+        i_deg:
+          type: number
+          maximum: 180.0
+          minimum: 0.0
+          title: I Deg
+          default: 90.0
+        epoch:
+          type: string
+          format: date-time
+          title: Epoch
+          default: '2025-01-01T00:00:00Z'
+        step_s:
+          type: number
+          maximum: 86400.0
+          minimum: 1.0
+          title: Step S
+          default: 60.0
+        samples:
+          type: integer
+          maximum: 1000000.0
+          minimum: 2.0
+          title: Samples
+          default: 39360
+        elevation_mask_deg:
+          type: number
+          maximum: 90.0
+          minimum: -10.0
+          title: Elevation Mask Deg
+          default: 0.0
+        initialisation:
+          type: string
+          enum:
+          - osculating
+          - mean_rate
+          title: Initialisation
+          default: osculating
+        force_model:
+          $ref: '#/components/schemas/ForceModelSpec'
+        requirement:
+          $ref: '#/components/schemas/Requirement'
+        k_min:
+          type: integer
+          maximum: 1000.0
+          minimum: 1.0
+          title: K Min
+          default: 8
+        k_max:
+          type: integer
+          maximum: 1000.0
+          minimum: 1.0
+          title: K Max
+          default: 40
+      additionalProperties: false
+      type: object
+      required:
+      - planes_raan_deg
+      title: DesignRequest
+      description: Planes, orbit, window, mask and the requirement; K is searched in [k_min, k_max].
+      examples:
+      - altitude_km: 100.0
+        force_model:
+          gravity:
+            degree: 50
+            order: 50
+        k_max: 40
+        k_min: 8
+        planes_raan_deg:
+        - 0
+        - 90
+        - 225
+        - 315
+        requirement:
+          access_rate: 1.0
+        samples: 39360
+    DesignRow:
+      properties:
+        k:
+          type: integer
+          title: K
+        scenario_id:
+          type: string
+          title: Scenario Id
+        status:
+          type: string
+          title: Status
+        meets:
+          anyOf:
+          - type: boolean
+          - type: 'null'
+          title: Meets
+        metrics:
+          additionalProperties:
+            anyOf:
+            - type: number
+            - type: integer
+            - type: 'null'
+          type: object
+          title: Metrics
+      type: object
+      required:
+      - k
+      - scenario_id
+      - status
+      - meets
+      - metrics
+      title: DesignRow
     ElementsSpec:
       properties:
         frame:
@@ -861,6 +1074,8 @@ components:
       title: ForceModelSpec
     FormationPublic:
       properties:
+        station_keeping:
+          $ref: '#/components/schemas/StationKeepingPublic'
         max_phase_deviation_deg:
           type: number
           title: Max Phase Deviation Deg
@@ -878,6 +1093,7 @@ components:
           title: Max Altitude Km
       type: object
       required:
+      - station_keeping
       - max_phase_deviation_deg
       - max_phase_deviation_deg_by_plane
       - min_altitude_km
@@ -1096,6 +1312,32 @@ components:
       additionalProperties: false
       type: object
       title: ReceiverSpec
+    Requirement:
+      properties:
+        access_rate:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Access Rate
+          description: fraction of samples linked
+          default: 1.0
+        min_mean_efficiency:
+          anyOf:
+          - type: number
+            maximum: 1.0
+            minimum: 0.0
+          - type: 'null'
+          title: Min Mean Efficiency
+        panel:
+          type: string
+          enum:
+          - tracking
+          - fixed
+          title: Panel
+          default: tracking
+      additionalProperties: false
+      type: object
+      title: Requirement
     Satellites:
       properties:
         elements:
@@ -1338,6 +1580,8 @@ components:
           anyOf:
           - $ref: '#/components/schemas/BatterySpec'
           - type: 'null'
+        station_keeping:
+          $ref: '#/components/schemas/StationKeepingSpec'
       additionalProperties: false
       type: object
       required:
@@ -1438,6 +1682,53 @@ components:
       additionalProperties: false
       type: object
       title: Srp
+    StationKeepingPublic:
+      properties:
+        phase_tolerance_deg:
+          type: number
+          title: Phase Tolerance Deg
+        min_altitude_km:
+          type: number
+          title: Min Altitude Km
+        delta_v_m_s:
+          items:
+            anyOf:
+            - type: number
+            - type: 'null'
+          type: array
+          title: Delta V M S
+          description: 'per satellite (null: impacted)'
+        max_delta_v_m_s:
+          type: number
+          title: Max Delta V M S
+      type: object
+      required:
+      - phase_tolerance_deg
+      - min_altitude_km
+      - delta_v_m_s
+      - max_delta_v_m_s
+      title: StationKeepingPublic
+    StationKeepingSpec:
+      properties:
+        phase_tolerance_deg:
+          type: number
+          maximum: 180.0
+          exclusiveMinimum: 0.0
+          title: Phase Tolerance Deg
+          default: 5.0
+        min_altitude_km:
+          type: number
+          maximum: 5000.0
+          minimum: 0.0
+          title: Min Altitude Km
+          default: 30.0
+      additionalProperties: false
+      type: object
+      title: StationKeepingSpec
+      description: 'What a station-keeping estimate must hold: the phase within ±phase_tolerance_deg of
+        the
+
+        nominal slot and the altitude above min_altitude_km (issue 7''s first-order model).'
     StudyConstellation:
       properties:
         frame:

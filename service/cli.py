@@ -83,6 +83,36 @@ def cmd_submit(args: argparse.Namespace) -> None:
     sys.stdout.write(json.dumps(summary) + "\n" if args.json else summary_text(sid, summary))
 
 
+def cmd_design(args: argparse.Namespace) -> None:
+    from pydantic import ValidationError
+
+    from service.designs import DesignRequest, chosen_k, search_in_process
+
+    try:
+        req = DesignRequest.model_validate(json.loads(Path(args.file).read_text()))
+    except ValidationError as exc:
+        sys.exit(f"lunarbeam: {exc}")
+    rows = search_in_process(req, stop_at_first=not args.all)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "chosen_k": chosen_k(rows, req.requirement),
+                    "rows": [{"k": k, "metrics": m} for k, _, m in rows],
+                }
+            )
+        )
+        return
+    print("   K  access  outage(min)  mean ζ tracking  mean ζ fixed")
+    for k, _, m in rows:
+        print(
+            f"{k:4d}  {m['access_rate']:.4f}  {m['longest_outage_minutes']:11.0f}  "
+            f"{m.get('tracking.mean_efficiency', 0):15.4f}  "
+            f"{m.get('fixed.mean_efficiency', 0):12.4f}"
+        )
+    print(f"chosen K: {chosen_k(rows, req.requirement)}")
+
+
 def cmd_presets(_: argparse.Namespace) -> None:
     from service.presets import PRESET_DESCRIPTIONS
 
@@ -226,6 +256,11 @@ def main(argv: list[str] | None = None) -> None:
     sub_.add_argument("--wait", action="store_true", help="wait, then print the summary")
     sub_.add_argument("--json", action="store_true", help="with --wait: the summary as JSON")
     sub_.set_defaults(func=cmd_submit)
+    des = sub.add_parser("design", help="smallest K meeting a coverage requirement (in-process)")
+    des.add_argument("file", help="JSON: the body of POST /v1/designs")
+    des.add_argument("--all", action="store_true", help="evaluate every K, not up to the first")
+    des.add_argument("--json", action="store_true")
+    des.set_defaults(func=cmd_design)
     rep = sub.add_parser("reproduce", help="run all nine presets; write the study's tables")
     rep.add_argument("--out", default="reproduction")
     rep.add_argument("--samples", type=int, default=None, help="shorter window, for a quick look")

@@ -219,6 +219,14 @@ class SelectionSpec(_Model):
     )
 
 
+class StationKeepingSpec(_Model):
+    """What a station-keeping estimate must hold: the phase within ±phase_tolerance_deg of the
+    nominal slot and the altitude above min_altitude_km (issue 7's first-order model)."""
+
+    phase_tolerance_deg: float = Field(5.0, gt=0.0, le=180.0)
+    min_altitude_km: float = Field(30.0, ge=0.0, le=5000.0)
+
+
 class BatterySpec(_Model):
     load_w: float = Field(ge=0.0, le=1e6)
     capacity_wh: float = Field(gt=0.0, le=1e8)
@@ -255,6 +263,7 @@ class ScenarioSpec(_Model):
     fixed_model: Literal["cosine", "projected"] = "cosine"
     selection: SelectionSpec = Field(default_factory=SelectionSpec)
     battery: BatterySpec | None = None
+    station_keeping: StationKeepingSpec = Field(default_factory=StationKeepingSpec)
 
     @model_validator(mode="after")
     def _resolve(self) -> ScenarioSpec:

@@ -18,7 +18,7 @@ from service.spec import merge_patch
 from service.store import Principal, Store
 from service.submission import check_limits, resolve_body, submit
 
-__all__ = ["MAX_POINTS", "create_sweep", "metrics_row", "point_bodies"]
+__all__ = ["MAX_POINTS", "create_sweep", "metrics_row", "point_bodies", "submit_points"]
 
 MAX_POINTS = 200
 
@@ -63,7 +63,28 @@ def create_sweep(
     base: dict,
     grid: dict[str, list],
 ) -> Any:
-    points = point_bodies(base, grid)
+    return submit_points(
+        store,
+        settings,
+        principal,
+        name=name,
+        base=base,
+        parameters=[{"path": p, "values": v} for p, v in grid.items()],
+        points=point_bodies(base, grid),
+    )
+
+
+def submit_points(
+    store: Store,
+    settings: Settings,
+    principal: Principal,
+    *,
+    name: str,
+    base: dict,
+    parameters: list[dict],
+    points: list[tuple[dict, dict]],
+) -> Any:
+    """Validate every point's body, then store one scenario per point and the sweep."""
     specs = []
     for k, (values, body) in enumerate(points):
         try:
@@ -77,7 +98,7 @@ def create_sweep(
         name=name,
         base=base,
         owner=principal.key_id,
-        parameters=[{"path": p, "values": v} for p, v in grid.items()],
+        parameters=parameters,
         points=[
             {"values": values, "scenario_id": sid}
             for (values, _), sid in zip(points, made, strict=True)

@@ -23,8 +23,13 @@ from workers.astro.propagation import Ephemeris, IntegratorSettings, propagate
 from workers.astro.site import Site
 from workers.astro.time import SampleGrid
 from workers.mission import access, link, metrics, selection
+from workers.mission.constellation import ElementSet
 from workers.mission.energy import BatteryModel, simulate
-from workers.mission.formation import argument_of_latitude_rad, phase_deviation_deg
+from workers.mission.formation import (
+    argument_of_latitude_rad,
+    mean_rate_rad_s,
+    phase_deviation_deg,
+)
 from workers.satellites import element_set, propagation_keys
 
 __all__ = [
@@ -167,6 +172,48 @@ def _initialisation_summary(spec: ScenarioSpec, eph: Ephemeris) -> dict:
     return out
 
 
+def _station_keeping(
+    spec: ScenarioSpec, eph: Ephemeris, els: ElementSet, radius_km: np.ndarray
+) -> dict:
+    """First-order station-keeping Δv per satellite over the window (m/s).
+
+    Phase: a satellite whose mean rate of argument of latitude differs by δṅ from its plane's
+    mean drifts |δṅ|·T; if that exceeds the tolerance X, the rate is corrected once with a
+    tangential two-burn change of a, δa = (2/3)(a/n)·δṅ, costing Δv = (n/2)|δa| = (a/3)|δṅ|.
+    Altitude: if the lowest altitude h_min falls under Y, raising the periapsis by Y − h_min
+    with a tangential burn at apoapsis costs Δv = (n/4)(Y − h_min) (Δr_p = 4Δv/n for a
+    near-circular orbit). Impacted satellites are left out (null).
+    """
+    sk = spec.station_keeping
+    t = eph.t_tdb_s - eph.t_tdb_s[0]
+    duration = max(float(t[-1]), 1.0)
+    flying = eph.impact_index < 0
+    rates = np.zeros(els.count)
+    if flying.any():
+        rates[flying] = mean_rate_rad_s(t, eph.r_km[flying], eph.v_km_s[flying])
+    gm = load_field(spec.force_model.gravity.field, 0).gm_km3_s2
+    out: list[float | None] = []
+    for k in range(els.count):
+        if not flying[k]:
+            out.append(None)
+            continue
+        d_rate = rates[k] - rates[flying & (els.plane == els.plane[k])].mean()
+        a = float(np.mean(radius_km[k]))
+        n = np.sqrt(gm / a**3)
+        drift_deg = np.degrees(abs(d_rate) * duration)
+        dv = a / 3.0 * abs(d_rate) if drift_deg > sk.phase_tolerance_deg else 0.0
+        h_min = float(radius_km[k].min() - R_MOON_MEAN_KM)
+        dv += n / 4.0 * max(0.0, sk.min_altitude_km - h_min)
+        out.append(dv * 1000.0)
+    known = [v for v in out if v is not None]
+    return {
+        "phase_tolerance_deg": sk.phase_tolerance_deg,
+        "min_altitude_km": sk.min_altitude_km,
+        "delta_v_m_s": out,
+        "max_delta_v_m_s": max(known) if known else 0.0,
+    }
+
+
 def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[dict, np.ndarray]:
     """Phase spread between neighbours in each plane, and the altitude range, over the window
     (satellites that impacted are left out)."""
@@ -177,6 +224,7 @@ def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[dict, np.ndarray]:
     altitude = radius[valid] - R_MOON_MEAN_KM
     deviation = np.zeros(eph.t_tdb_s.size)
     by_plane: dict[str, float] = {}
+    station_keeping = _station_keeping(spec, eph, els, radius)
     if flying.sum() >= 2:
         u = argument_of_latitude_rad(eph.r_km[flying], eph.v_km_s[flying])
         deviation, per_plane = phase_deviation_deg(
@@ -184,6 +232,7 @@ def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[dict, np.ndarray]:
         )
         by_plane = {str(p + 1): v for p, v in per_plane.items()}
     return {
+        "station_keeping": station_keeping,
         "max_phase_deviation_deg": float(deviation.max()),
         "max_phase_deviation_deg_by_plane": by_plane,
         "min_altitude_km": float(altitude.min()),

@@ -11,7 +11,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.api.errors import install_handlers, problem
 from service.api.metrics import Metrics, MetricsMiddleware
-from service.api.routes import health, presets, results, scenarios, sweeps, ui
+from service.api.routes import designs, health, presets, results, scenarios, sweeps, ui
 from service.settings import Settings, get_settings
 from service.store import Store
 from workers.satellites import SOFTWARE_VERSION
@@ -93,6 +93,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         scenarios.router,
         results.router,
         sweeps.router,
+        designs.router,
         presets.router,
         health.router,
         ui.router,

@@ -87,7 +87,15 @@ class BatteryPublic(BaseModel):
     minutes_at_empty: float
 
 
+class StationKeepingPublic(BaseModel):
+    phase_tolerance_deg: float
+    min_altitude_km: float
+    delta_v_m_s: list[float | None] = Field(description="per satellite (null: impacted)")
+    max_delta_v_m_s: float
+
+
 class FormationPublic(BaseModel):
+    station_keeping: StationKeepingPublic
     max_phase_deviation_deg: float = Field(
         description="largest departure of a neighbour spacing from the nominal spacing, any plane"
     )

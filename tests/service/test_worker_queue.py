@@ -272,3 +272,18 @@ def test_drift_free_scenario_reports_its_adjustments_and_formation(client, setti
     assert 0.0 < formation["min_altitude_km"] < formation["max_altitude_km"] < 200.0
     series = client.get(f"/v1/scenarios/{sid}/timeseries", params={"fields": "phase_deviation_deg"})
     assert len(series.json()["phase_deviation_deg"]) == 120
+
+
+def test_station_keeping_estimate_follows_its_first_order_model(client, settings):
+    body = small_scenario()
+    body["overrides"]["station_keeping"] = {"phase_tolerance_deg": 0.001, "min_altitude_km": 500}
+    sid = client.post("/v1/scenarios", json=body).json()["id"]
+    _drain(settings)
+    formation = client.get(f"/v1/scenarios/{sid}/summary").json()["formation"]
+    sk = formation["station_keeping"]
+    assert len(sk["delta_v_m_s"]) == 4 and all(v > 0 for v in sk["delta_v_m_s"])
+    # The altitude term alone: (n/4)·(Y − h_min) with n of a 1837 km orbit, in m/s.
+    n = (4902.8 / 1837.4**3) ** 0.5
+    floor = n / 4 * (500 - formation["max_altitude_km"]) * 1000
+    assert min(sk["delta_v_m_s"]) >= floor
+    assert sk["max_delta_v_m_s"] == max(sk["delta_v_m_s"])

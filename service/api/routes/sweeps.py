@@ -93,10 +93,10 @@ def post_sweep(
     """Create one scenario per grid point; poll ``GET /v1/sweeps/{id}`` for the table."""
     sweep = create_sweep(store, settings, principal, name=body.name, base=body.base, grid=body.grid)
     response.headers["Location"] = f"/v1/sweeps/{sweep.id}"
-    return _table(store, sweep.id, principal.owner_filter)
+    return sweep_table(store, sweep.id, principal.owner_filter)
 
 
-def _table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
+def sweep_table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
     sweep, scenarios = store.sweeps.get(sweep_id, owner)
     points = []
     for p in sweep.points:
@@ -147,7 +147,7 @@ def get_sweep(
     format: Annotated[Literal["json", "csv"] | None, Query()] = None,
 ) -> Any:
     """The points' summary metrics (JSON, or CSV with ``format=csv`` / ``Accept``)."""
-    table = _table(store, sweep_id, principal.owner_filter)
+    table = sweep_table(store, sweep_id, principal.owner_filter)
     if format == "csv" or (format is None and "text/csv" in request.headers.get("accept", "")):
         names = [p["path"] for p in table.parameters]
         metrics = sorted({k for p in table.points for k in p.metrics})
@@ -184,7 +184,7 @@ def get_sweep_plot(
 
     if ext not in ("png", "svg"):
         raise ProblemError(404, "Plot not found", "the sweep plot is plot.png or plot.svg")
-    table = _table(store, sweep_id, principal.owner_filter)
+    table = sweep_table(store, sweep_id, principal.owner_filter)
     done = [p for p in table.points if metric in p.metrics]
     if not done:
         raise ProblemError(

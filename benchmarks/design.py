@@ -1,0 +1,65 @@
+"""Design-search benchmark: the full-window search for 4 planes, K from 8 to 40, degree 50,
+in-process with the propagation cache, then the same search again with another link and
+requirement (which must take seconds: nothing is propagated again).
+
+Prints the table K → access rate, longest outage, mean efficiencies and the chosen K.
+
+    .venv/bin/python benchmarks/design.py [--k-min 8] [--k-max 40] [--samples 39360]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from service.designs import DesignRequest, chosen_k, meets, search_in_process
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--k-min", type=int, default=8)
+    parser.add_argument("--k-max", type=int, default=40)
+    parser.add_argument("--samples", type=int, default=39360)
+    parser.add_argument("--initialisation", default="osculating")
+    args = parser.parse_args()
+    req = DesignRequest(
+        planes_raan_deg=[0, 90, 225, 315],
+        samples=args.samples,
+        k_min=args.k_min,
+        k_max=args.k_max,
+        initialisation=args.initialisation,
+        force_model={"gravity": {"degree": 50, "order": 50}},
+        requirement={"access_rate": 1.0},
+    )
+    cache: dict = {}
+    t0 = time.perf_counter()
+    rows = search_in_process(req, cache, stop_at_first=False)
+    first = time.perf_counter() - t0
+    print(
+        f"design search, 4 planes, K {args.k_min}..{args.k_max}, {args.samples} samples, "
+        f"degree 50 ({args.initialisation}): {first:.0f} s"
+    )
+    print("| K | access rate | longest outage (min) | mean ζ tracking | mean ζ fixed |")
+    print("|---|---|---|---|---|")
+    for k, _, m in rows:
+        print(
+            f"| {k} | {m['access_rate']:.4f} | {m['longest_outage_minutes']:.0f} | "
+            f"{m['tracking.mean_efficiency']:.4f} | {m['fixed.mean_efficiency']:.4f} |"
+        )
+    print(f"chosen K for access 1.0: {chosen_k(rows, req.requirement)}")
+    relaxed = req.requirement.model_copy(update={"access_rate": 0.99})
+    t0 = time.perf_counter()
+    again = search_in_process(req, cache, link={"transmit_power_w": 2000.0}, stop_at_first=False)
+    print(
+        f"again with a 2 kW link and access ≥ 0.99: {time.perf_counter() - t0:.1f} s, "
+        f"chosen K {chosen_k(again, relaxed)} "
+        f"({sum(meets(m, relaxed) for _, _, m in again)} K meet it)"
+    )
+
+
+if __name__ == "__main__":
+    main()

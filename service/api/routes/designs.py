@@ -1,0 +1,99 @@
+"""/v1/designs: search the smallest constellation that meets a coverage requirement."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Response, status
+from pydantic import BaseModel
+
+from service.api.deps import PrincipalDep, SettingsDep, StoreDep
+from service.api.errors import ProblemError
+from service.api.routes.sweeps import SweepPublic, sweep_table
+from service.designs import DesignRequest, Requirement, chosen_k, design_bodies, meets
+from service.store import Store
+from service.sweeps import submit_points
+
+router = APIRouter(prefix="/v1/designs", tags=["designs"])
+
+
+class DesignRow(BaseModel):
+    k: int
+    scenario_id: str
+    status: str
+    meets: bool | None
+    metrics: dict[str, float | int | None]
+
+
+class DesignPublic(BaseModel):
+    id: str
+    status: str
+    chosen_k: int | None
+    requirement: dict[str, Any]
+    rows: list[DesignRow]
+    links: dict[str, str]
+
+
+def _view(store: Store, design_id: str, owner: str | None) -> DesignPublic:
+    table: SweepPublic = sweep_table(store, design_id, owner)
+    sweep, _ = store.sweeps.get(design_id, owner)
+    if "design" not in sweep.base:
+        raise ProblemError(404, "Design not found", f"{design_id} is a sweep, not a design")
+    req = Requirement.model_validate(sweep.base["design"]["requirement"])
+    rows = [
+        DesignRow(
+            k=p.values["K"],
+            scenario_id=p.scenario_id,
+            status=p.status,
+            meets=meets(p.metrics, req) if p.status == "succeeded" else None,
+            metrics=p.metrics,
+        )
+        for p in table.points
+    ]
+    chosen = chosen_k([(r.k, r.status, r.metrics) for r in rows], req)
+    return DesignPublic(
+        id=design_id,
+        status=table.status,
+        chosen_k=chosen,
+        requirement=req.model_dump(),
+        rows=rows,
+        links={
+            "self": f"/v1/designs/{design_id}",
+            "plot": f"/v1/sweeps/{design_id}/plot.png?metric=access_rate",
+        },
+    )
+
+
+@router.post(
+    "",
+    status_code=status.HTTP_202_ACCEPTED,
+    response_model=DesignPublic,
+    responses={422: {"description": "bad requirement, planes or K range"}},
+)
+def post_design(
+    body: DesignRequest,
+    store: StoreDep,
+    settings: SettingsDep,
+    principal: PrincipalDep,
+    response: Response,
+) -> DesignPublic:
+    """One scenario per candidate K (the study's layout over the given planes); poll
+    ``GET /v1/designs/{id}`` for the table and ``chosen_k``."""
+    points = [({"K": k}, spec) for k, spec in design_bodies(body)]
+    sweep = submit_points(
+        store,
+        settings,
+        principal,
+        name=body.name,
+        base={"design": body.model_dump(mode="json")},
+        parameters=[{"path": "K", "values": [p[0]["K"] for p in points]}],
+        points=points,
+    )
+    response.headers["Location"] = f"/v1/designs/{sweep.id}"
+    return _view(store, sweep.id, principal.owner_filter)
+
+
+@router.get("/{design_id}", response_model=DesignPublic)
+def get_design(design_id: str, store: StoreDep, principal: PrincipalDep) -> DesignPublic:
+    """K → access rate, longest outage, mean efficiencies; the chosen (smallest) K."""
+    return _view(store, design_id, principal.owner_filter)

@@ -1,0 +1,155 @@
+"""Design search: the smallest satellite count K that meets a coverage requirement.
+
+For each K in [k_min, k_max] the study's layout (K satellites, true-anomaly step 360°/K,
+round-robin over the given planes) is a normal scenario; they run as one sweep over K, sharing
+cached propagations, so re-running the search with another link or requirement only analyses.
+The chosen K is the smallest whose run meets the requirement (access rate, optionally a minimum
+mean efficiency of one panel), decided once every smaller K has finished.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from service.spec import ForceModelSpec, UtcDatetime
+
+__all__ = [
+    "DesignRequest",
+    "Requirement",
+    "chosen_k",
+    "design_bodies",
+    "meets",
+    "search_in_process",
+]
+
+MAX_CANDIDATES = 64
+
+
+class Requirement(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    access_rate: float = Field(1.0, ge=0.0, le=1.0, description="fraction of samples linked")
+    min_mean_efficiency: float | None = Field(None, ge=0.0, le=1.0)
+    panel: Literal["tracking", "fixed"] = "tracking"
+
+
+class DesignRequest(BaseModel):
+    """Planes, orbit, window, mask and the requirement; K is searched in [k_min, k_max]."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [
+                {
+                    "planes_raan_deg": [0, 90, 225, 315],
+                    "altitude_km": 100.0,
+                    "samples": 39360,
+                    "requirement": {"access_rate": 1.0},
+                    "k_min": 8,
+                    "k_max": 40,
+                    "force_model": {"gravity": {"degree": 50, "order": 50}},
+                }
+            ]
+        },
+    )
+
+    name: str = Field("design", max_length=200)
+    planes_raan_deg: list[float] = Field(min_length=1, max_length=12)
+    altitude_km: float = Field(100.0, gt=10.0, le=5000.0)
+    i_deg: float = Field(90.0, ge=0.0, le=180.0)
+    epoch: UtcDatetime = datetime(2025, 1, 1, tzinfo=UTC)
+    step_s: float = Field(60.0, ge=1.0, le=86400.0)
+    samples: int = Field(39360, ge=2, le=1_000_000)
+    elevation_mask_deg: float = Field(0.0, ge=-10.0, le=90.0)
+    initialisation: Literal["osculating", "mean_rate"] = "osculating"
+    force_model: ForceModelSpec = Field(default_factory=ForceModelSpec)
+    requirement: Requirement = Field(default_factory=Requirement)
+    k_min: int = Field(8, ge=1, le=1000)
+    k_max: int = Field(40, ge=1, le=1000)
+
+    @model_validator(mode="after")
+    def _range(self) -> DesignRequest:
+        if self.k_min > self.k_max:
+            raise ValueError(f"k_min ({self.k_min}) > k_max ({self.k_max}): the K range is empty")
+        if self.k_max - self.k_min + 1 > MAX_CANDIDATES:
+            raise ValueError(f"k_max − k_min + 1 must be at most {MAX_CANDIDATES}")
+        return self
+
+
+def design_bodies(req: DesignRequest) -> list[tuple[int, dict[str, Any]]]:
+    """(K, full scenario spec) for every candidate K."""
+    out = []
+    for k in range(req.k_min, req.k_max + 1):
+        out.append(
+            (
+                k,
+                {
+                    "name": f"{req.name} K={k}",
+                    "epoch": req.epoch.isoformat(),
+                    "step_s": req.step_s,
+                    "samples": req.samples,
+                    "satellites": {
+                        "initialisation": req.initialisation,
+                        "constellation": {
+                            "kind": "study",
+                            "count": k,
+                            "ta_step_deg": 360.0 / k,
+                            "raan_deg": list(req.planes_raan_deg),
+                            "a_km": 1737.4 + req.altitude_km,
+                            "i_deg": req.i_deg,
+                        },
+                    },
+                    "site": {"elevation_mask_deg": req.elevation_mask_deg},
+                    "force_model": req.force_model.model_dump(mode="json"),
+                    "panels": ["tracking", "fixed"],
+                },
+            )
+        )
+    return out
+
+
+def meets(metrics: dict[str, Any], req: Requirement) -> bool:
+    """Whether one K's flattened summary metrics meet the requirement."""
+    if metrics.get("access_rate") is None or metrics["access_rate"] < req.access_rate - 1e-12:
+        return False
+    if req.min_mean_efficiency is not None:
+        return metrics.get(f"{req.panel}.mean_efficiency", 0.0) >= req.min_mean_efficiency
+    return True
+
+
+def chosen_k(rows: list[tuple[int, str, dict[str, Any]]], req: Requirement) -> int | None:
+    """Smallest K meeting ``req`` once every smaller K has finished; None before or if none."""
+    for k, status, metrics in sorted(rows, key=lambda row: row[0]):
+        if status in ("queued", "running"):
+            return None
+        if status == "succeeded" and meets(metrics, req):
+            return k
+    return None
+
+
+def search_in_process(
+    req: DesignRequest,
+    cache: dict | None = None,
+    link: dict | None = None,
+    stop_at_first: bool = True,
+) -> list[tuple[int, str, dict[str, Any]]]:
+    """Run the candidates in-process in ascending K (sharing ``cache``, propagation key →
+    record); stops at the first K that meets the requirement unless ``stop_at_first`` is off.
+    Returns (K, status, flattened metrics) rows."""
+    from service.submission import resolve_body
+    from service.sweeps import metrics_row
+    from workers.pipeline import run_scenario
+
+    cache = {} if cache is None else cache
+    rows = []
+    for k, body in design_bodies(req):
+        if link:
+            body = {**body, "link": link}
+        _, result = run_scenario(resolve_body(body), cache=cache)
+        rows.append((k, "succeeded", metrics_row(result.summary)))
+        if stop_at_first and meets(rows[-1][2], req.requirement):
+            break
+    return rows

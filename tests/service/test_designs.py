@@ -1,0 +1,43 @@
+"""Design search: the chosen K meets the requirement in its run and K − 1 does not; bad
+requirements are 422 naming the field."""
+
+from __future__ import annotations
+
+from tests.service.test_worker_queue import _drain
+
+REQUEST = {
+    "planes_raan_deg": [0.0],
+    "samples": 180,
+    "k_min": 6,
+    "k_max": 14,
+    "requirement": {"access_rate": 1.0},
+    "force_model": {"gravity": {"degree": 8, "order": 8}},
+}
+
+
+def test_design_search_chooses_the_smallest_k_that_meets_the_requirement(client, settings):
+    r = client.post("/v1/designs", json=REQUEST)
+    assert r.status_code == 202, r.text
+    design = r.json()
+    assert [row["k"] for row in design["rows"]] == list(range(6, 15))
+    assert design["chosen_k"] is None  # nothing has run yet
+    _drain(settings, limit=200)
+    design = client.get(f"/v1/designs/{design['id']}").json()
+    k = design["chosen_k"]
+    assert k is not None and 6 < k <= 14
+    by_k = {row["k"]: row for row in design["rows"]}
+    assert by_k[k]["metrics"]["access_rate"] == 1.0 and by_k[k]["meets"]
+    assert by_k[k - 1]["metrics"]["access_rate"] < 1.0 and not by_k[k - 1]["meets"]
+    summary = client.get(f"/v1/scenarios/{by_k[k]['scenario_id']}/summary").json()
+    assert summary["access"]["access_rate"] == 1.0  # the chosen K in its own full run
+
+
+def test_bad_design_requests_are_422_naming_the_field(client):
+    for patch, needle in (
+        ({"requirement": {"access_rate": 1.5}}, "requirement.access_rate"),
+        ({"planes_raan_deg": []}, "planes_raan_deg"),
+        ({"k_min": 9, "k_max": 4}, "K range is empty"),
+    ):
+        r = client.post("/v1/designs", json={**REQUEST, **patch})
+        assert r.status_code == 422, patch
+        assert needle in r.json()["detail"], r.json()["detail"]
