@@ -28,6 +28,8 @@ def test_design_search_chooses_the_smallest_k_that_meets_the_requirement(client,
     by_k = {row["k"]: row for row in design["rows"]}
     assert by_k[k]["metrics"]["access_rate"] == 1.0 and by_k[k]["meets"]
     assert by_k[k - 1]["metrics"]["access_rate"] < 1.0 and not by_k[k - 1]["meets"]
+    plot = client.get(design["links"]["plot"])
+    assert plot.status_code == 200 and plot.content[:8] == b"\x89PNG\r\n\x1a\n"
     summary = client.get(f"/v1/scenarios/{by_k[k]['scenario_id']}/summary").json()
     assert summary["access"]["access_rate"] == 1.0  # the chosen K in its own full run
 
