@@ -100,6 +100,18 @@ def check_rate(store: Store, settings: Settings, principal: Principal) -> None:
         )
 
 
+def new_scenario(spec: ScenarioSpec, settings: Settings) -> NewScenario:
+    """The stored form of a validated spec: the resolved JSON and the satellites' cache keys."""
+    return NewScenario(
+        spec=spec.model_dump(mode="json", exclude_none=True),
+        name=spec.name,
+        satellite_keys=propagation_keys(spec),
+        batch_size=settings.batch_satellites,
+        software_version=SOFTWARE_VERSION,
+        data_manifest=data_manifest(),
+    )
+
+
 def submit(
     store: Store,
     settings: Settings,
@@ -114,15 +126,9 @@ def submit(
         if existing is not None:
             return existing, False
     check_rate(store, settings, principal)
-    new = NewScenario(
-        spec=spec.model_dump(mode="json", exclude_none=True),
-        name=spec.name,
-        satellite_keys=propagation_keys(spec),
-        batch_size=settings.batch_satellites,
-        software_version=SOFTWARE_VERSION,
-        data_manifest=data_manifest(),
+    scenario, created = store.scenarios.create(
+        new_scenario(spec, settings), owner=principal.key_id, idempotency=idempotency
     )
-    scenario, created = store.scenarios.create(new, owner=principal.key_id, idempotency=idempotency)
     if created:
         log.info(
             "scenario submitted",

@@ -16,7 +16,7 @@ from service.api.errors import ProblemError
 from service.settings import Settings
 from service.spec import merge_patch
 from service.store import Principal, Store
-from service.submission import check_limits, resolve_body, submit
+from service.submission import check_limits, check_rate, new_scenario, resolve_body
 
 __all__ = ["MAX_POINTS", "create_sweep", "metrics_row", "point_bodies", "submit_points"]
 
@@ -93,7 +93,13 @@ def submit_points(
         except ProblemError as exc:
             raise ProblemError(exc.status, exc.title, f"point {k} {values}: {exc.detail}") from None
         specs.append(spec)
-    made = [submit(store, settings, spec, principal)[0].id for spec in specs]
+    check_rate(store, settings, principal)
+    made = [
+        sc.id
+        for sc in store.scenarios.create_many(
+            [new_scenario(spec, settings) for spec in specs], owner=principal.key_id
+        )
+    ]
     return store.sweeps.create(
         name=name,
         base=base,

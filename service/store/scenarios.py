@@ -106,6 +106,11 @@ class ScenarioStore:
                 raise
             return existing, False
 
+    def create_many(self, news: list[NewScenario], *, owner: str | None) -> list[Scenario]:
+        """Store several scenarios and their tasks in one transaction (a sweep's points)."""
+        with self.db.write() as s:
+            return [self._insert(s, new, owner) for new in news]
+
     def find_idempotent(self, owner: str | None, key: str, body_sha256: str) -> Scenario | None:
         """The scenario an earlier request with this Idempotency-Key created, if any."""
         with self.db.read() as s:

@@ -20,7 +20,12 @@ from tests.service.processes import serving_a_succeeded_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES_PER_OPERATION = 40
-schema = schemathesis.openapi.from_path(ROOT / "openapi.yaml")
+# Every operation but the two that create many scenarios per request (a sweep's up to 200
+# points, a design's up to 64 candidates: 40 examples of those take minutes); they have their
+# own refusal and limit tests in test_sweeps.py and test_designs.py.
+schema = schemathesis.openapi.from_path(ROOT / "openapi.yaml").exclude(
+    method="POST", path_regex="^/v1/(sweeps|designs)$"
+)
 
 
 @pytest.fixture(scope="module")
