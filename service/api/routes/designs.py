@@ -9,7 +9,7 @@ from pydantic import BaseModel
 
 from service.api.deps import PrincipalDep, SettingsDep, StoreDep
 from service.api.errors import ProblemError
-from service.api.routes.sweeps import SweepPublic, sweep_table
+from service.api.routes.sweeps import sweep_table_and_base
 from service.designs import DesignRequest, Requirement, chosen_k, design_bodies, meets
 from service.store import Store
 from service.sweeps import submit_points
@@ -35,11 +35,10 @@ class DesignPublic(BaseModel):
 
 
 def _view(store: Store, design_id: str, owner: str | None) -> DesignPublic:
-    table: SweepPublic = sweep_table(store, design_id, owner)
-    sweep, _ = store.sweeps.get(design_id, owner)
-    if "design" not in sweep.base:
+    table, base = sweep_table_and_base(store, design_id, owner)
+    if "design" not in base:
         raise ProblemError(404, "Design not found", f"{design_id} is a sweep, not a design")
-    req = Requirement.model_validate(sweep.base["design"]["requirement"])
+    req = Requirement.model_validate(base["design"]["requirement"])
     rows = [
         DesignRow(
             k=p.values["K"],

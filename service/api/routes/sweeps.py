@@ -97,6 +97,13 @@ def post_sweep(
 
 
 def sweep_table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
+    return sweep_table_and_base(store, sweep_id, owner)[0]
+
+
+def sweep_table_and_base(
+    store: Store, sweep_id: str, owner: str | None
+) -> tuple[SweepPublic, dict]:
+    """The sweep's table and the base it was made from, from one read of the sweep."""
     sweep, scenarios = store.sweeps.get(sweep_id, owner)
     points = []
     for p in sweep.points:
@@ -124,7 +131,7 @@ def sweep_table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
         if states & {"queued", "running"}
         else "failed"
     )
-    return SweepPublic(
+    table = SweepPublic(
         id=sweep.id,
         name=sweep.name,
         parameters=sweep.parameters,
@@ -132,6 +139,7 @@ def sweep_table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
         points=points,
         links=_links(sweep.id),
     )
+    return table, sweep.base
 
 
 @router.get(
