@@ -677,7 +677,7 @@ paths:
       tags:
       - operations
       summary: Metrics
-      description: 'Prometheus text exposition: requests, latency, queue depth, task durations.'
+      description: 'Prometheus text exposition: requests, latency, queue depth, scenario run time.'
       operationId: metrics_metrics_get
       responses:
         '200':

@@ -1,13 +1,10 @@
-"""``lunarbeam`` command line: serve, worker, migrate, presets, run, reproduce."""
+"""``lunarbeam`` command line: serve, worker, dispatch, migrate, presets, run, reproduce."""
 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import ctypes
 import json
 import signal
-import subprocess
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -172,36 +169,43 @@ def cmd_keys(args: argparse.Namespace) -> None:
         store.close()
 
 
-def cmd_worker(_: argparse.Namespace) -> None:
-    from workers.worker import Worker
+def cmd_worker(args: argparse.Namespace) -> None:
+    from service.engine.worker_process import run_workers
 
-    worker = Worker(_ready_settings())
-    worker.install_signal_handlers()
-    worker.run()
+    sys.exit(run_workers(_ready_settings(), args.nworkers, args.host))
 
 
-def _die_with_parent() -> None:
-    """In an embedded worker (Linux): receive SIGTERM if `serve` dies, however it dies."""
-    with contextlib.suppress(OSError):
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+def _run_engine_until_signalled(settings: Settings) -> None:
+    """The dispatcher (and its cluster) until SIGTERM or SIGINT."""
+    import threading
+
+    from service.engine import Engine
+
+    stop = threading.Event()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: stop.set())
+    with Engine(settings):
+        stop.wait()
+
+
+def cmd_dispatch(_: argparse.Namespace) -> None:
+    _run_engine_until_signalled(_ready_settings())
 
 
 def cmd_serve(args: argparse.Namespace) -> None:
     import uvicorn
 
     from service.api.main import create_app
+    from service.engine import Engine
 
     settings = _ready_settings()
     # uvicorn re-raises SIGTERM/SIGINT after its graceful shutdown; turn that into SystemExit so
-    # the finally below stops the embedded workers instead of orphaning them.
+    # the finally below stops the engine (and the embedded cluster's worker processes).
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: sys.exit(0))
-    workers = [
-        subprocess.Popen(
-            [sys.executable, "-m", "service.cli", "worker"], preexec_fn=_die_with_parent
-        )
-        for _ in range(settings.embedded_workers)
-    ]
+    engine = None
+    if settings.cluster or settings.embedded_workers > 0:
+        engine = Engine(settings).start()
     try:
         uvicorn.run(
             create_app(settings),
@@ -211,25 +215,26 @@ def cmd_serve(args: argparse.Namespace) -> None:
             access_log=False,
         )
     finally:
-        for proc in workers:
-            proc.terminate()
-        for proc in workers:
-            try:
-                proc.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+        if engine is not None:
+            engine.stop()
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="lunarbeam", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    serve = sub.add_parser("serve", help="API with embedded SQLite and worker processes")
+    serve = sub.add_parser("serve", help="API, dispatcher and (by default) an embedded cluster")
     serve.add_argument("--host", default="127.0.0.1")
     serve.add_argument("--port", type=int, default=8000)
     serve.set_defaults(func=cmd_serve)
-    sub.add_parser("worker", help="a standalone worker on LUNARBEAM_DATABASE_URL").set_defaults(
-        func=cmd_worker
+    worker = sub.add_parser(
+        "worker", help="Dask workers for the scheduler at LUNARBEAM_CLUSTER (restarted when it is)"
     )
+    worker.add_argument("--nworkers", type=int, default=1, help="worker processes")
+    worker.add_argument("--host", default=None, help="interface the workers listen on")
+    worker.set_defaults(func=cmd_worker)
+    sub.add_parser(
+        "dispatch", help="the dispatcher alone (on LUNARBEAM_CLUSTER, or an embedded cluster)"
+    ).set_defaults(func=cmd_dispatch)
     sub.add_parser("migrate", help="upgrade the database schema").set_defaults(func=cmd_migrate)
     sub.add_parser("presets", help="list the presets").set_defaults(func=cmd_presets)
     keys = sub.add_parser("keys", help="API keys (LUNARBEAM_AUTH=required)")

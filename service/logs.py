@@ -33,3 +33,7 @@ def configure_logging(level: str = "INFO") -> None:
     root.handlers[:] = [handler]
     root.setLevel(level)
     root.propagate = False
+    # Dask's own loggers say much at INFO (every worker start, every connection): warnings up.
+    dask_level = max(logging.WARNING, logging.getLevelName(level.upper()))
+    for name in ("distributed", "dask"):
+        logging.getLogger(name).setLevel(dask_level)

@@ -12,7 +12,9 @@ from typing import Literal
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-__all__ = ["Settings", "get_settings"]
+__all__ = ["JOBQUEUE_KINDS", "Settings", "get_settings"]
+
+JOBQUEUE_KINDS = ("slurm", "pbs", "lsf", "sge")
 
 
 class Settings(BaseSettings):
@@ -22,12 +24,37 @@ class Settings(BaseSettings):
         "sqlite:///./lunarbeam.db",
         description="sqlite:///FILE, postgresql://… or postgresql+psycopg://…",
     )
-    embedded_workers: int = Field(1, ge=0, le=64, description="worker processes `serve` starts")
-    worker_lease_s: float = Field(60.0, gt=1.0, description="a task's lease; renewed by heartbeats")
-    worker_heartbeat_s: float = Field(10.0, gt=0.1)
-    worker_poll_s: float = Field(0.5, gt=0.01, description="idle wait between claims")
-    worker_threads: int = Field(2, ge=1, le=64, description="propagation threads per worker")
-    task_max_attempts: int = Field(3, ge=1, le=100)
+    embedded_workers: int = Field(
+        1, ge=0, le=64, description="Dask worker processes of the LocalCluster `serve` embeds"
+    )
+    cluster: str = Field(
+        "",
+        description="where scenarios run: empty = an embedded LocalCluster; tcp://HOST:PORT or "
+        "tls://HOST:PORT = an external Dask scheduler; slurm, pbs, lsf or sge = a dask-jobqueue "
+        "cluster from Dask's own jobqueue configuration",
+    )
+    dashboard_address: str | None = Field(
+        None, description="embedded cluster only: serve Dask's dashboard here (e.g. 127.0.0.1:8787)"
+    )
+    hpc_max_jobs: int = Field(
+        8, ge=1, le=10000, description="batch jobs a jobqueue cluster adapts up to"
+    )
+    dispatch_interval_s: float = Field(
+        0.5, gt=0.01, le=60.0, description="how often the dispatcher reconciles live scenarios"
+    )
+    worker_threads: int = Field(2, ge=1, le=64, description="propagation threads per task")
+    task_max_attempts: int = Field(
+        3, ge=1, le=100, description="tries of one task: code or host errors, and lost workers"
+    )
+    database_retry_s: float = Field(
+        600.0, ge=0.0, description="a task retries its final database write this long"
+    )
+    task_trace_file: str | None = Field(
+        None, description="append one line per task start and end (key, pid): audits and tests"
+    )
+    test_poison_scenario: str | None = Field(
+        None, description="tests only: a propagation of the scenario of this name exits its process"
+    )
     batch_satellites: int = Field(10, ge=1, le=1000, description="satellites per propagation task")
     max_body_bytes: int = Field(4 * 1024 * 1024, ge=1024)
     max_satellite_samples: int = Field(
@@ -56,6 +83,17 @@ class Settings(BaseSettings):
         raise ValueError(
             "database_url must start with sqlite:///, postgresql:// or postgresql+psycopg://"
         )
+
+    @field_validator("cluster")
+    @classmethod
+    def _check_cluster(cls, value: str) -> str:
+        value = value.strip()
+        if value and not value.startswith(("tcp://", "tls://")) and value not in JOBQUEUE_KINDS:
+            raise ValueError(
+                "cluster must be empty (embedded), tcp://HOST:PORT, tls://HOST:PORT or one of "
+                + ", ".join(JOBQUEUE_KINDS)
+            )
+        return value
 
     @property
     def is_sqlite(self) -> bool:

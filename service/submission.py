@@ -100,13 +100,12 @@ def check_rate(store: Store, settings: Settings, principal: Principal) -> None:
         )
 
 
-def new_scenario(spec: ScenarioSpec, settings: Settings) -> NewScenario:
+def new_scenario(spec: ScenarioSpec) -> NewScenario:
     """The stored form of a validated spec: the resolved JSON and the satellites' cache keys."""
     return NewScenario(
         spec=spec.model_dump(mode="json", exclude_none=True),
         name=spec.name,
         satellite_keys=propagation_keys(spec),
-        batch_size=settings.batch_satellites,
         software_version=SOFTWARE_VERSION,
         data_manifest=data_manifest(),
     )
@@ -127,7 +126,7 @@ def submit(
             return existing, False
     check_rate(store, settings, principal)
     scenario, created = store.scenarios.create(
-        new_scenario(spec, settings), owner=principal.key_id, idempotency=idempotency
+        new_scenario(spec), owner=principal.key_id, idempotency=idempotency
     )
     if created:
         log.info(

@@ -97,7 +97,7 @@ def submit_points(
     made = [
         sc.id
         for sc in store.scenarios.create_many(
-            [new_scenario(spec, settings) for spec in specs], owner=principal.key_id
+            [new_scenario(spec) for spec in specs], owner=principal.key_id
         )
     ]
     return store.sweeps.create(

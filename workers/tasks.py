@@ -1,57 +1,192 @@
-"""What a worker does with a claimed task: propagate a batch, or analyse a scenario.
+"""The task functions Dask workers run: propagate a batch of satellites, analyse a scenario.
 
-Outputs are written in the same transaction that marks the task done (after the store has
-checked that this worker still holds the lease), so a killed worker leaves nothing partial and
-a re-claimed task starts clean.
+Each is pure computation plus idempotent database writes, and returns a small outcome dict,
+never arrays (ephemerides travel through the database):
+
+* ``{"status": "ok", ...}`` — done and written;
+* ``{"status": "error", "message": ...}`` — a deterministic failure (bad physics input, a
+  timeout, another software version): retrying cannot help, so it is returned rather than
+  raised, and Dask does not retry it; the scenario fails with the message;
+* ``{"status": "cancelled", "key": ...}`` — the batch's cancel event was set (no live scenario
+  needs it any more); nothing was written.
+
+Anything raised instead (a code or host error) goes through Dask's ``retries``; a worker that
+dies under a task is the scheduler's ``allowed-failures``. The database URL comes from the
+worker's environment (``LUNARBEAM_DATABASE_URL``), never from task arguments.
+
+Writes are idempotent: ephemerides are insert-or-ignore by content key, and the result write
+locks the scenario row and writes nothing unless the scenario is still live, so a task run
+twice (a lost worker's task rerun, two dispatchers overlapping) stores one result. A database
+outage at the final write is retried inside the task for ``database_retry_s`` (an hour of
+propagation is not thrown away for a restart).
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
+import time
 from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
+from sqlalchemy.exc import OperationalError
 
+from service.settings import Settings, get_settings
 from service.spec import ScenarioSpec
-from service.store import Claim, Store, StoredEphemeris
-from workers.astro.propagation import Ephemeris
-from workers.pipeline import (
-    analyse,
-    ephemeris_from_rows,
-    grid_of,
-    propagate_batch,
-    records_of,
-)
+from service.store import Store, StoredEphemeris
+from workers.astro.propagation import Ephemeris, PropagationCancelled
+from workers.pipeline import analyse, ephemeris_from_rows, grid_of, propagate_batch, records_of
+from workers.satellites import SOFTWARE_VERSION
+from workers.task_protocol import EVENT_TOPIC, cancel_event_name
 
-__all__ = ["run_task"]
+__all__ = ["analyse_task", "bind_settings", "propagate_task"]
 
 log = logging.getLogger("lunarbeam.worker")
-Progress = Callable[[float], None]
+
+PROGRESS_EVERY_S = 2.0
+CANCEL_CHECK_EVERY_S = 1.0
+
+T = TypeVar("T")
+Outcome = dict[str, Any]
+
+_BOUND: Settings | None = None
+_STORES: dict[str, Store] = {}
 
 
-def _propagate(
-    store: Store, claim: Claim, worker_id: str, spec: ScenarioSpec, progress: Progress, threads: int
-) -> None:
-    keys = store.scenarios.get(claim.scenario_id).satellite_keys
-    cached = store.results.cached_keys(keys[i] for i in claim.satellites)
-    todo = [i for i in claim.satellites if keys[i] not in cached]
-    entries: dict[str, StoredEphemeris] = {}
-    if todo:
-        eph = propagate_batch(spec, todo, threads=threads, progress=progress)
-        for i, record in zip(todo, records_of(eph), strict=True):
-            entries[keys[i]] = StoredEphemeris(record.states, record.impact_index, record.meta)
-    with store.db.write() as s:
-        store.results.put_ephemerides(s, entries)
-        store.queue.complete(s, claim, worker_id)
-    store.results.evict(store.scenarios.active_keys())
-    log.info(
-        "propagated",
-        extra={
-            "scenario_id": claim.scenario_id,
-            "satellites": len(todo),
-            "cached": len(claim.satellites) - len(todo),
-        },
-    )
+class TaskTimeout(Exception):
+    """A task ran longer than ``task_timeout_s``."""
+
+
+def bind_settings(settings: Settings | None) -> None:
+    """Settings for tasks running in this process (an in-process cluster: tests, notebooks);
+    worker processes read theirs from the environment."""
+    global _BOUND
+    _BOUND = settings
+
+
+def _context() -> tuple[Settings, Store]:
+    settings = _BOUND or get_settings()
+    store = _STORES.get(settings.database_url)
+    if store is None:
+        store = _STORES[settings.database_url] = Store(settings)
+    return settings, store
+
+
+def _emit(key: str, event: str, **extra: Any) -> None:
+    """A task event for the dispatcher (start, progress, end), over Dask's event log."""
+    from distributed import get_worker
+
+    with contextlib.suppress(ValueError):  # ValueError: not on a Dask worker (called directly)
+        get_worker().log_event(EVENT_TOPIC, {"key": key, "event": event, **extra})
+
+
+def _trace(settings: Settings, event: str, key: str) -> None:
+    if settings.task_trace_file:
+        line = f"{time.time():.6f} {event} {key} {os.getpid()}\n"
+        with open(settings.task_trace_file, "a", encoding="utf-8") as f:
+            f.write(line)
+
+
+def _with_database(settings: Settings, action: Callable[[], T]) -> T:
+    """Run ``action``, retrying database outages with exponential backoff for
+    ``database_retry_s``."""
+    deadline = time.monotonic() + settings.database_retry_s
+    backoff = 0.25
+    while True:
+        try:
+            return action()
+        except OperationalError as exc:
+            if time.monotonic() + backoff > deadline:
+                raise
+            log.warning("database unavailable, retrying in %.1f s: %s", backoff, exc)
+            time.sleep(backoff)
+            backoff = min(backoff * 2, 10.0)
+
+
+class _Reporter:
+    """The progress callback of a running task: publishes the fraction every
+    ``PROGRESS_EVERY_S``, stops the task past its timeout, and (for a batch) when its cancel
+    event is set, checked every ``CANCEL_CHECK_EVERY_S``."""
+
+    def __init__(self, key: str, settings: Settings, cancel_event: str | None) -> None:
+        self.key, self.settings = key, settings
+        self.started = time.monotonic()
+        self.last_report = self.last_check = self.started
+        self.event = None
+        if cancel_event is not None:
+            from distributed import Event, get_client
+
+            # Bound to this task's client here: the integrator reports from its own threads.
+            with contextlib.suppress(ValueError):  # not on a Dask worker
+                self.event = Event(cancel_event, client=get_client())
+
+    def __call__(self, fraction: float) -> None:
+        now = time.monotonic()
+        if now - self.started > self.settings.task_timeout_s:
+            raise TaskTimeout(f"timed out after {self.settings.task_timeout_s:g} s")
+        if self.event is not None and now - self.last_check >= CANCEL_CHECK_EVERY_S:
+            self.last_check = now
+            if self.event.is_set():
+                raise PropagationCancelled(f"batch {self.key} cancelled")
+        if now - self.last_report >= PROGRESS_EVERY_S:
+            self.last_report = now
+            _emit(self.key, "progress", fraction=float(fraction))
+
+
+def _guarded(key: str, version: str, body: Callable[[Settings, Store], Outcome]) -> Outcome:
+    """Trace and announce the task, check the software version, and turn deterministic
+    failures into an error outcome (others raise, for Dask's retries)."""
+    settings, store = _context()
+    _trace(settings, "start", key)
+    _emit(key, "start")
+    try:
+        if version != SOFTWARE_VERSION:
+            return {
+                "status": "error",
+                "message": f"worker runs LunarBeam {SOFTWARE_VERSION}, the dispatcher "
+                f"{version}: run one version on every machine",
+            }
+        return body(settings, store)
+    except PropagationCancelled:
+        return {"status": "cancelled", "key": key}
+    except (ValueError, ArithmeticError, TaskTimeout) as exc:
+        return {"status": "error", "message": str(exc)}
+    finally:
+        _emit(key, "end")
+        _trace(settings, "end", key)
+
+
+def propagate_task(
+    key: str, version: str, spec: dict, indices: list[int], satellite_keys: list[str]
+) -> Outcome:
+    """Propagate the satellites at 0-based ``indices`` of ``spec`` (their cache keys are
+    ``satellite_keys``) unless already stored, and store them; the batch's content key is
+    ``key``."""
+
+    def body(settings: Settings, store: Store) -> Outcome:
+        scenario = ScenarioSpec.model_validate(spec)
+        if settings.test_poison_scenario and scenario.name == settings.test_poison_scenario:
+            os._exit(3)  # test hook: a batch that kills its worker every time
+        cached = _with_database(settings, lambda: store.results.cached_keys(satellite_keys))
+        todo = [(i, k) for i, k in zip(indices, satellite_keys, strict=True) if k not in cached]
+        if todo:
+            eph = propagate_batch(
+                scenario,
+                [i for i, _ in todo],
+                threads=settings.worker_threads,
+                progress=_Reporter(key, settings, cancel_event_name(key)),
+            )
+            entries = {
+                k: StoredEphemeris(r.states, r.impact_index, r.meta)
+                for (_, k), r in zip(todo, records_of(eph), strict=True)
+            }
+            _with_database(settings, lambda: store.results.put_ephemerides(entries))
+            _with_database(settings, lambda: store.results.evict(store.scenarios.active_keys()))
+        return {"status": "ok", "propagated": len(todo), "cached": len(indices) - len(todo)}
+
+    return _guarded(key, version, body)
 
 
 _LAST_EPHEMERIS: dict[tuple[str, ...], Ephemeris] = {}
@@ -73,27 +208,35 @@ def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Epheme
     return eph
 
 
-def _analyse(
-    store: Store, claim: Claim, worker_id: str, spec: ScenarioSpec, progress: Progress
-) -> None:
-    keys = store.scenarios.get(claim.scenario_id).satellite_keys
-    eph = _ephemeris_for(store, keys, grid_of(spec).t_tdb_s)
-    progress(0.3)
-    result = analyse(spec, eph)
-    progress(0.8)
-    with store.db.write() as s:
-        store.queue.complete(s, claim, worker_id)
-        store.results.put_results(
-            s, claim.scenario_id, result.summary, result.series, result.windows
+def analyse_task(
+    key: str,
+    version: str,
+    scenario_id: str,
+    spec: dict,
+    satellite_keys: list[str],
+    *batches: Outcome,
+) -> Outcome:
+    """Analyse scenario ``scenario_id`` once its propagation ``batches`` (their outcomes: Dask
+    runs this after them) are stored, and write its result if it is still live."""
+    for outcome in batches:
+        if outcome["status"] != "ok":
+            return outcome  # the batch's error or cancellation is the scenario's
+
+    def body(settings: Settings, store: Store) -> Outcome:
+        scenario = ScenarioSpec.model_validate(spec)
+        eph = _with_database(
+            settings, lambda: _ephemeris_for(store, satellite_keys, grid_of(scenario).t_tdb_s)
         )
-    log.info("analysed", extra={"scenario_id": claim.scenario_id})
+        _emit(key, "progress", fraction=0.3)
+        result = analyse(scenario, eph)
+        _emit(key, "progress", fraction=0.8)
+        wrote = _with_database(
+            settings,
+            lambda: store.results.put_results(
+                scenario_id, result.summary, result.series, result.windows
+            ),
+        )
+        log.info("analysed", extra={"scenario_id": scenario_id, "stored": wrote})
+        return {"status": "ok", "stored": wrote}
 
-
-def run_task(store: Store, claim: Claim, worker_id: str, progress: Progress, threads: int) -> None:
-    spec = ScenarioSpec.model_validate(claim.spec)
-    if claim.kind == "propagate":
-        _propagate(store, claim, worker_id, spec, progress, threads)
-    elif claim.kind == "analyse":
-        _analyse(store, claim, worker_id, spec, progress)
-    else:
-        raise ValueError(f"unknown task kind {claim.kind!r}")
+    return _guarded(key, version, body)

@@ -1,4 +1,6 @@
-"""Prometheus metrics: requests, latency, queue depth, task durations."""
+"""Prometheus metrics: requests, latency, queue depth, scenario run time. (Per-task figures —
+placement, durations, worker memory — are the Dask scheduler's own, on its dashboard and its
+Prometheus endpoint.)"""
 
 from __future__ import annotations
 
@@ -27,12 +29,11 @@ class Metrics:
             buckets=(0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5),
         )
         self.queue_depth = Gauge(
-            "lunarbeam_queue_depth", "tasks waiting to be claimed", registry=self.registry
+            "lunarbeam_queue_depth", "scenarios queued, not yet started", registry=self.registry
         )
-        self.task_seconds = Gauge(
-            "lunarbeam_task_seconds_mean",
-            "mean duration of finished tasks, by kind",
-            ["kind"],
+        self.scenario_seconds = Gauge(
+            "lunarbeam_scenario_seconds_mean",
+            "mean run time (start to result) of the last 1000 succeeded scenarios",
             registry=self.registry,
         )
 

@@ -1,4 +1,4 @@
-"""Storage: tables, queries and queue operations. The one place that writes SQL."""
+"""Storage: tables and queries, the system of record. The one place that writes SQL."""
 
 from __future__ import annotations
 
@@ -12,22 +12,27 @@ from service.store.errors import (
     StoreError,
 )
 from service.store.keys import ANONYMOUS, KeyStore, NewKey, Principal
-from service.store.queue import Claim, LeaseLost, TaskQueue
 from service.store.results import ResultStore, StoredEphemeris
-from service.store.scenarios import NewScenario, ScenarioPage, ScenarioStore
+from service.store.scenarios import (
+    LiveScenario,
+    NewScenario,
+    ProgressUpdate,
+    ScenarioPage,
+    ScenarioStore,
+)
 from service.store.sweeps import SweepNotFound, SweepStore
 
 __all__ = [
     "ANONYMOUS",
-    "Claim",
     "Database",
     "EphemerisUnavailable",
     "IdempotencyConflict",
     "KeyStore",
-    "LeaseLost",
+    "LiveScenario",
     "NewKey",
     "NewScenario",
     "Principal",
+    "ProgressUpdate",
     "ResultStore",
     "ResultsNotReady",
     "ScenarioNotFound",
@@ -48,7 +53,6 @@ class Store:
         self.scenarios = ScenarioStore(self.db)
         self.keys = KeyStore(self.db)
         self.sweeps = SweepStore(self.db)
-        self.queue = TaskQueue(self.db, settings.worker_lease_s, settings.task_max_attempts)
         self.results = ResultStore(
             self.db, settings.series_chunk_samples, settings.ephemeris_cache_bytes
         )

@@ -15,6 +15,8 @@ from collections.abc import Iterable
 
 import numpy as np
 from sqlalchemy import delete, func, select, update
+from sqlalchemy.dialects.postgresql import insert as postgresql_insert
+from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.orm import Session
 
 from service.store import blobs
@@ -49,24 +51,30 @@ class ResultStore:
                 s.scalars(select(EphemerisEntry.key).where(EphemerisEntry.key.in_(set(keys))))
             )
 
-    def put_ephemerides(self, s: Session, entries: dict[str, StoredEphemeris]) -> None:
+    def put_ephemerides(self, entries: dict[str, StoredEphemeris]) -> None:
+        """Insert-or-ignore: two workers may finish the same key; the first row stays (both
+        are the same bits, the key being a content hash)."""
+        if not entries:
+            return
         now = now_utc()
+        rows = []
         for key, eph in entries.items():
-            if s.get(EphemerisEntry, key) is not None:
-                continue
             data, _ = blobs.encode(eph.states.astype(np.float64))
-            s.add(
-                EphemerisEntry(
-                    key=key,
-                    samples=eph.states.shape[0],
-                    impact_index=eph.impact_index,
-                    data=data,
-                    size_bytes=len(data),
-                    meta=eph.meta,
-                    created_at=now,
-                    last_used_at=now,
-                )
+            rows.append(
+                {
+                    "key": key,
+                    "samples": eph.states.shape[0],
+                    "impact_index": eph.impact_index,
+                    "data": data,
+                    "size_bytes": len(data),
+                    "meta": eph.meta,
+                    "created_at": now,
+                    "last_used_at": now,
+                }
             )
+        insert = postgresql_insert if self.db.is_postgres else sqlite_insert
+        with self.db.write() as s:
+            s.execute(insert(EphemerisEntry).on_conflict_do_nothing(index_elements=["key"]), rows)
 
     def get_ephemerides(self, keys: list[str]) -> dict[str, StoredEphemeris]:
         unique = set(keys)
@@ -112,14 +120,32 @@ class ResultStore:
     # --- results ------------------------------------------------------------------------
     def put_results(
         self,
-        s: Session,
         scenario_id: str,
         summary: dict,
         series: dict[str, np.ndarray],
         windows: list[dict],
+    ) -> bool:
+        """Write the whole result and mark the scenario succeeded, in one transaction (all or
+        nothing: "succeeded" is never visible without its result). The scenario row is locked
+        first and nothing is written unless it is still queued or running, so a cancelled
+        scenario, or a second run of the same analysis, stores nothing; returns whether it
+        wrote."""
+        with self.db.write() as s:
+            scenario = s.get(Scenario, scenario_id, with_for_update=True)
+            if scenario is None or scenario.status not in ("queued", "running"):
+                return False
+            self._add_results(s, scenario, summary, series, windows)
+            return True
+
+    def _add_results(
+        self,
+        s: Session,
+        scenario: Scenario,
+        summary: dict,
+        series: dict[str, np.ndarray],
+        windows: list[dict],
     ) -> None:
-        """Write the whole result and mark the scenario succeeded, inside the caller's
-        transaction (all or nothing: "succeeded" is never visible without its result)."""
+        scenario_id = scenario.id
         for name, column in series.items():
             for c, start in enumerate(range(0, column.size, self.chunk)):
                 part = column[start : start + self.chunk]
@@ -145,8 +171,8 @@ class ResultStore:
                 created_at=now,
             )
         )
-        scenario = s.get(Scenario, scenario_id)
         scenario.status, scenario.stage, scenario.progress = "succeeded", "done", 1.0
+        scenario.started_at = scenario.started_at or now
         scenario.finished_at = now
 
     @staticmethod

@@ -1,4 +1,5 @@
-"""Scenario records: create (with their tasks), read, list with cursors, cancel, delete.
+"""Scenario records: create, read, list with cursors, cancel, delete; and the row updates the
+dispatcher makes (running, progress, failed), each only while the scenario is still live.
 
 Every read and write takes an ``owner``: the id of the API key that must own the scenario,
 or None for no restriction (an admin key, or auth off). A scenario another key owns is
@@ -20,10 +21,9 @@ from sqlalchemy.orm import Session
 from service.store.database import Database
 from service.store.db import now_utc
 from service.store.errors import IdempotencyConflict, ScenarioNotFound
-from service.store.queue import inflight_keys, replan_waiting
-from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario, Task
+from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario
 
-__all__ = ["ACTIVE", "NewScenario", "ScenarioPage", "ScenarioStore"]
+__all__ = ["ACTIVE", "LiveScenario", "NewScenario", "ProgressUpdate", "ScenarioPage", "ScenarioStore"]
 
 ACTIVE = ("queued", "running")
 
@@ -35,13 +35,33 @@ class ScenarioPage:
 
 
 @dataclass(frozen=True)
+class LiveScenario:
+    """A queued or running scenario as the dispatcher sees it (the spec is read separately)."""
+
+    id: str
+    name: str
+    status: str
+    satellite_keys: list[str]
+
+
+@dataclass(frozen=True)
+class ProgressUpdate:
+    """What the dispatcher writes about a live scenario: started (queued → running), stage and
+    progress 0…1."""
+
+    scenario_id: str
+    started: bool
+    stage: str
+    progress: float
+
+
+@dataclass(frozen=True)
 class NewScenario:
     """What :meth:`ScenarioStore.create` needs besides the owner."""
 
     spec: dict[str, Any]
     name: str
     satellite_keys: list[str]
-    batch_size: int
     software_version: str
     data_manifest: list[dict]
 
@@ -71,11 +91,8 @@ class ScenarioStore:
     def create(
         self, new: NewScenario, *, owner: str | None, idempotency: tuple[str, str] | None = None
     ) -> tuple[Scenario, bool]:
-        """Store a scenario and its tasks; returns (scenario, created).
-
-        One propagation task per batch of satellites whose ephemeris is not cached yet, then
-        one analysis task (queued at once if nothing needs propagating). With
-        ``idempotency = (key, body_sha256)`` a repeat of the same request returns the scenario
+        """Store a queued scenario; returns (scenario, created). The dispatcher turns it into
+        Dask tasks. With ``idempotency = (key, body_sha256)`` a repeat of the same request returns the scenario
         it created (created False); the same key with another body raises
         :class:`IdempotencyConflict`.
         """
@@ -107,7 +124,7 @@ class ScenarioStore:
             return existing, False
 
     def create_many(self, news: list[NewScenario], *, owner: str | None) -> list[Scenario]:
-        """Store several scenarios and their tasks in one transaction (a sweep's points)."""
+        """Store several scenarios in one transaction (a sweep's points)."""
         with self.db.write() as s:
             return [self._insert(s, new, owner) for new in news]
 
@@ -150,32 +167,7 @@ class ScenarioStore:
             owner=owner,
         )
         s.add(scenario)
-        s.flush()
-        producing = inflight_keys(s)  # identical satellites of other scenarios: computed once
-        missing, seen = [], set(cached) | producing
-        for i, key in enumerate(keys):
-            if key not in seen:
-                missing.append(i)
-                seen.add(key)
-        for b in range(0, len(missing), new.batch_size):
-            s.add(
-                Task(
-                    scenario_id=scenario.id,
-                    kind="propagate",
-                    satellites=missing[b : b + new.batch_size],
-                    status="queued",
-                    created_at=now,
-                )
-            )
-        s.add(
-            Task(
-                scenario_id=scenario.id,
-                kind="analyse",
-                satellites=list(range(len(keys))),
-                status="queued" if set(keys) <= cached else "waiting",
-                created_at=now,
-            )
-        )
+        s.flush()  # the row exists before anything referring to it (an idempotency record)
         return scenario
 
     def get(self, scenario_id: str, owner: str | None = None) -> Scenario:
@@ -225,20 +217,81 @@ class ScenarioStore:
                     "cancelled",
                     now,
                 )
-                s.execute(
-                    update(Task)
-                    .where(
-                        Task.scenario_id == scenario_id,
-                        Task.status.in_(("waiting", "queued", "running")),
-                    )
-                    .values(status="cancelled", finished_at=now)
-                )
-                replan_waiting(s)
                 return "cancelled"
-            s.execute(delete(Task).where(Task.scenario_id == scenario_id))
             s.execute(delete(IdempotencyRecord).where(IdempotencyRecord.scenario_id == scenario_id))
             s.delete(scenario)
             return "deleted"
+
+    # --- the dispatcher's view -------------------------------------------------------------
+    def live(self) -> list[LiveScenario]:
+        """Queued and running scenarios, oldest first (the order batches are planned in)."""
+        with self.db.read() as s:
+            rows = s.execute(
+                select(Scenario.id, Scenario.name, Scenario.status, Scenario.satellite_keys)
+                .where(Scenario.status.in_(ACTIVE))
+                .order_by(Scenario.created_at, Scenario.id)
+            ).all()
+        return [LiveScenario(r.id, r.name, r.status, list(r.satellite_keys)) for r in rows]
+
+    def specs(self, scenario_ids: list[str]) -> dict[str, dict[str, Any]]:
+        """The stored (resolved) specs of these scenarios."""
+        if not scenario_ids:
+            return {}
+        with self.db.read() as s:
+            rows = s.execute(
+                select(Scenario.id, Scenario.spec).where(Scenario.id.in_(scenario_ids))
+            ).all()
+        return {r.id: r.spec for r in rows}
+
+    def record_progress(self, updates: list[ProgressUpdate]) -> None:
+        """Apply the dispatcher's progress to scenarios that are still live (one transaction)."""
+        if not updates:
+            return
+        now = now_utc()
+        with self.db.write() as s:
+            for u in updates:
+                values: dict[str, Any] = {"stage": u.stage, "progress": min(0.999, u.progress)}
+                if u.started:
+                    values["status"] = "running"
+                s.execute(
+                    update(Scenario)
+                    .where(Scenario.id == u.scenario_id, Scenario.status.in_(ACTIVE))
+                    .values(**values)
+                )
+                if u.started:
+                    s.execute(
+                        update(Scenario)
+                        .where(Scenario.id == u.scenario_id, Scenario.started_at.is_(None))
+                        .values(started_at=now)
+                    )
+
+    def fail(self, scenario_id: str, message: str) -> bool:
+        """Mark a live scenario failed with ``message``; False if it was no longer live."""
+        now = now_utc()
+        with self.db.write() as s:
+            done = s.execute(
+                update(Scenario)
+                .where(Scenario.id == scenario_id, Scenario.status.in_(ACTIVE))
+                .values(status="failed", stage="failed", error=message, finished_at=now)
+            )
+            return done.rowcount > 0
+
+    def counts_and_durations(self) -> tuple[int, float | None]:
+        """For /metrics: queued scenarios, and the mean run time (s) of the last 1000 that
+        succeeded."""
+        with self.db.read() as s:
+            queued = s.scalar(
+                select(func.count()).select_from(Scenario).where(Scenario.status == "queued")
+            )
+            rows = s.execute(
+                select(Scenario.started_at, Scenario.finished_at).where(
+                    Scenario.status == "succeeded", Scenario.started_at.is_not(None)
+                )
+                .order_by(Scenario.finished_at.desc())
+                .limit(1000)
+            ).all()
+        seconds = [(f - st).total_seconds() for st, f in rows]
+        return int(queued or 0), (sum(seconds) / len(seconds) if seconds else None)
 
     def active_keys(self) -> set[str]:
         """Ephemeris keys that queued or running scenarios still need."""

@@ -1,4 +1,4 @@
-"""SQLAlchemy 2 tables: scenarios, tasks, results, time-series chunks, ephemeris cache."""
+"""SQLAlchemy 2 tables: scenarios, results, time-series chunks, ephemeris cache."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ from sqlalchemy import (
     DateTime,
     Float,
     ForeignKey,
-    Index,
     Integer,
     LargeBinary,
     String,
@@ -29,7 +28,6 @@ __all__ = [
     "Scenario",
     "SeriesChunk",
     "Sweep",
-    "Task",
 ]
 
 
@@ -76,29 +74,6 @@ class Scenario(Base):
     owner: Mapped[str | None] = mapped_column(String(32), nullable=True, index=True)
 
 
-class Task(Base):
-    __tablename__ = "tasks"
-
-    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
-    scenario_id: Mapped[str] = mapped_column(ForeignKey("scenarios.id", ondelete="CASCADE"))
-    kind: Mapped[str] = mapped_column(String(16))  # "propagate" | "analyse"
-    satellites: Mapped[list] = mapped_column(JSON)  # 0-based indices
-    status: Mapped[str] = mapped_column(String(16))  # waiting|queued|running|done|failed|cancelled
-    attempts: Mapped[int] = mapped_column(Integer, default=0)
-    progress: Mapped[float] = mapped_column(Float, default=0.0)
-    worker_id: Mapped[str | None] = mapped_column(String(64), nullable=True)
-    lease_expires_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
-    error: Mapped[str | None] = mapped_column(Text, nullable=True)
-    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
-    started_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
-    finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
-
-    __table_args__ = (
-        Index("ix_tasks_status_id", "status", "id"),
-        Index("ix_tasks_scenario", "scenario_id"),
-    )
-
-
 class Result(Base):
     __tablename__ = "results"
 
@@ -143,7 +118,7 @@ class EphemerisEntry(Base):
 
 
 class ApiKey(Base):
-    """An API key: only its salted scrypt hash is kept; ``id`` is its public part."""
+    """An API key: only its salted SHA-256 hash is kept; ``id`` is its public part."""
 
     __tablename__ = "api_keys"
 

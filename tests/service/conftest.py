@@ -1,4 +1,4 @@
-"""Storage fixtures: every storage and queue test runs on SQLite and on the real PostgreSQL.
+"""Storage fixtures: every storage and engine test runs on SQLite and on the real PostgreSQL.
 
 PostgreSQL: one throw-away database per test process (``lunarbeam_test_<hex>``, created on
 the server at ``LUNARBEAM_TEST_POSTGRES_URL``, default 127.0.0.1:5432/test as postgres), tables
@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import uuid
 from collections.abc import Iterator
+from pathlib import Path
 
 import psycopg
 import pytest
@@ -59,14 +60,19 @@ def database_url(request: pytest.FixtureRequest, tmp_path) -> str:
 
 
 @pytest.fixture
-def settings(database_url: str) -> Settings:
+def trace(tmp_path) -> Path:
+    """The task trace file of the ``settings`` fixture: a line per task start and end."""
+    return tmp_path / "tasks.trace"
+
+
+@pytest.fixture
+def settings(database_url: str, trace: Path) -> Settings:
     return Settings(
         database_url=database_url,
-        worker_lease_s=5.0,
-        worker_heartbeat_s=0.5,
-        worker_poll_s=0.05,
+        dispatch_interval_s=0.05,
         batch_satellites=2,
         worker_threads=2,
+        task_trace_file=str(trace),
     )
 
 

@@ -1,4 +1,8 @@
-"""Helpers that start real ``lunarbeam`` processes (workers, a live server) for tests."""
+"""Helpers that start real processes for tests: ``lunarbeam serve|worker|dispatch``, a ``dask
+scheduler``, a live server; and the check that none of them outlives its test.
+
+Every process a test starts carries ``LUNARBEAM_TEST_TAG`` in its environment (inherited by
+the Dask worker processes they spawn), so :func:`tagged_processes` finds whatever survives."""
 
 from __future__ import annotations
 
@@ -13,17 +17,20 @@ from pathlib import Path
 
 import httpx
 
+TAG = f"lunarbeam-test-{os.getpid()}"
+
 
 def lunarbeam_env(database_url: str, **extra: str) -> dict[str, str]:
     env = dict(os.environ)
     env.update(
         {
             "LUNARBEAM_DATABASE_URL": database_url,
-            "LUNARBEAM_WORKER_LEASE_S": "3",
-            "LUNARBEAM_WORKER_HEARTBEAT_S": "0.5",
-            "LUNARBEAM_WORKER_POLL_S": "0.1",
+            "LUNARBEAM_DISPATCH_INTERVAL_S": "0.1",
             "LUNARBEAM_BATCH_SATELLITES": "2",
             "LUNARBEAM_LOG_LEVEL": "WARNING",
+            "LUNARBEAM_TEST_TAG": TAG,
+            "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "2",
+            "DASK_LOGGING__DISTRIBUTED": "error",
         }
     )
     env.update(extra)
@@ -35,8 +42,48 @@ def start(args: list[str], env: dict[str, str]) -> subprocess.Popen:
         [sys.executable, "-m", "service.cli", *args],
         env=env,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
     )
+
+
+def start_scheduler(port: int, env: dict[str, str]) -> subprocess.Popen:
+    """A ``dask scheduler`` on 127.0.0.1:``port`` without a dashboard."""
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "distributed.cli.dask_scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--no-dashboard",
+        ],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+def tagged_processes() -> list[int]:
+    """Pids of live processes that a test of this pytest process started (by their tag)."""
+    found = []
+    marker = f"LUNARBEAM_TEST_TAG={TAG}".encode()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            tagged = marker in (entry / "environ").read_bytes().split(b"\0")
+            if tagged and (entry / "stat").read_text().split(") ")[-1][0] != "Z":  # not a zombie
+                found.append(int(entry.name))
+        except OSError:
+            continue
+    return found
+
+
+def assert_no_orphans(timeout: float = 30.0) -> None:
+    """Wait until no process started by this test process is alive."""
+    wait_for(lambda: not tagged_processes(), timeout, f"no process left ({tagged_processes()})")
 
 
 def stop(proc: subprocess.Popen, timeout: float = 20.0) -> None:
@@ -97,7 +144,7 @@ def serving_a_succeeded_scenario(folder: Path) -> Iterator[tuple[str, str]]:
     from service.store.migrate import upgrade
     from service.submission import resolve_body, submit
     from tests.service.conftest import small_scenario
-    from tests.service.test_worker_queue import _drain
+    from tests.service.running import run_until_idle
 
     url = f"sqlite:///{folder / 'served.db'}"
     upgrade(url)
@@ -105,6 +152,6 @@ def serving_a_succeeded_scenario(folder: Path) -> Iterator[tuple[str, str]]:
     store = Store(settings)
     scenario, _ = submit(store, settings, resolve_body(small_scenario()))
     store.close()
-    _drain(settings)
+    run_until_idle(settings)
     with live_server(url, LUNARBEAM_EMBEDDED_WORKERS="0") as base:
         yield base, scenario.id

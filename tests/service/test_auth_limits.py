@@ -8,7 +8,7 @@ from fastapi.testclient import TestClient
 from service.api.main import create_app
 from service.settings import Settings
 from tests.service.conftest import small_scenario
-from tests.service.test_worker_queue import _drain
+from tests.service.running import run_until_idle
 
 ROUTES = (
     "",
@@ -59,7 +59,7 @@ def test_another_key_gets_404_everywhere_and_changes_nothing(secured):
     sid = client.post("/v1/scenarios", json=small_scenario(), headers=_auth(keys["alice"])).json()[
         "id"
     ]
-    _drain(settings)
+    run_until_idle(settings)
     bob = _auth(keys["bob"])
     for path in ROUTES:
         assert client.get(f"/v1/scenarios/{sid}{path}", headers=bob).status_code == 404, path

@@ -3,7 +3,7 @@ requirements are 422 naming the field."""
 
 from __future__ import annotations
 
-from tests.service.test_worker_queue import _drain
+from tests.service.running import run_until_idle
 
 REQUEST = {
     "planes_raan_deg": [0.0],
@@ -21,7 +21,7 @@ def test_design_search_chooses_the_smallest_k_that_meets_the_requirement(client,
     design = r.json()
     assert [row["k"] for row in design["rows"]] == list(range(6, 15))
     assert design["chosen_k"] is None  # nothing has run yet
-    _drain(settings, limit=200)
+    run_until_idle(settings)
     design = client.get(f"/v1/designs/{design['id']}").json()
     k = design["chosen_k"]
     assert k is not None and 6 < k <= 14

@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 from tests.service.conftest import small_scenario
-from tests.service.test_worker_queue import _drain
+from tests.service.running import run_until_idle
 
 MM_KM = 1e-6
 
 
 def test_uploaded_oem_round_trips_and_reproduces_the_summary(client, settings):
     original = client.post("/v1/scenarios", json=small_scenario(satellites=2)).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     texts = [
         client.get(
             f"/v1/scenarios/{original}/satellites/{n}/ephemeris", params={"format": "oem"}
@@ -28,7 +28,7 @@ def test_uploaded_oem_round_trips_and_reproduces_the_summary(client, settings):
     r = client.post("/v1/scenarios", json=spec)
     assert r.status_code == 202, r.text
     uploaded = r.json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     assert client.get(f"/v1/scenarios/{uploaded}").json()["status"] == "succeeded"
     for n in (1, 2):
         a = client.get(f"/v1/scenarios/{original}/satellites/{n}/ephemeris").json()

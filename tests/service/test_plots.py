@@ -5,7 +5,7 @@ from __future__ import annotations
 import struct
 
 from tests.service.conftest import small_scenario
-from tests.service.test_worker_queue import _drain
+from tests.service.running import run_until_idle
 
 
 def _png_size(data: bytes) -> tuple[int, int]:
@@ -17,7 +17,7 @@ def test_every_plot_is_a_valid_png_and_svg_of_1200_by_600(client, settings):
     body = small_scenario()
     body["overrides"]["battery"] = {"load_w": 150.0, "capacity_wh": 200.0, "initial_soc": 0.5}
     sid = client.post("/v1/scenarios", json=body).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     for name in ("power", "visibility", "access", "soc"):
         png = client.get(f"/v1/scenarios/{sid}/plots/{name}.png")
         assert png.status_code == 200 and png.headers["content-type"] == "image/png", name
@@ -29,7 +29,7 @@ def test_every_plot_is_a_valid_png_and_svg_of_1200_by_600(client, settings):
 
 def test_plots_change_with_the_window_and_refuse_what_does_not_exist(client, settings):
     sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     url = f"/v1/scenarios/{sid}/plots/power.svg"
     first = client.get(url, params={"end": "2025-01-01T00:59:00Z"}).content
     second = client.get(url, params={"start": "2025-01-01T01:00:00Z"}).content

@@ -1,34 +1,45 @@
-"""Real processes: a live server with its embedded worker over HTTP, two workers sharing one
-scenario on PostgreSQL, and a worker killed with SIGKILL mid-task."""
+"""Real processes on 127.0.0.1: ``lunarbeam serve`` with its embedded cluster, an external
+``dask scheduler`` with ``lunarbeam worker`` and ``dispatch``, and the faults the engine must
+survive (workers, the scheduler, ``serve`` and the leading dispatcher killed with -9). Each
+ends with the result of an uninterrupted ``lunarbeam run``, the executions counted from the
+task trace, and no process of ours left."""
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 
 import httpx
+import psycopg
 import pytest
-from sqlalchemy import select
 
 from service.settings import Settings
-from service.store import ResultsNotReady, Store
-from service.store.tables import Task
+from service.store import Store
+from service.store.migrate import upgrade
+from service.submission import resolve_body, submit
 from tests.service.conftest import small_scenario
 from tests.service.processes import (
+    assert_no_orphans,
     free_port,
     lunarbeam_env,
     start,
+    start_scheduler,
     stop,
     wait_for,
     wait_until_serving,
 )
+from tests.service.running import starts, trace_lines
+
+FINISHED = ("succeeded", "failed", "cancelled")
 
 
-def _cli_summary(body: dict, tmp_path) -> dict:
+def _cli_summary(body: dict, tmp_path: Path) -> dict:
     path = tmp_path / "scenario.json"
     path.write_text(json.dumps(body))
     out = subprocess.run(
@@ -41,14 +52,6 @@ def _cli_summary(body: dict, tmp_path) -> dict:
     return json.loads(out.stdout)
 
 
-def _tasks(url: str, sid: str) -> list[Task]:
-    store = Store(Settings(database_url=url))
-    with store.db.read() as s:
-        rows = list(s.scalars(select(Task).where(Task.scenario_id == sid)))
-    store.close()
-    return rows
-
-
 def _status(url: str, sid: str) -> str:
     store = Store(Settings(database_url=url))
     try:
@@ -57,153 +60,276 @@ def _status(url: str, sid: str) -> str:
         store.close()
 
 
-def test_end_to_end_over_http_equals_lunarbeam_run(tmp_path):
+def _served_summary(url: str, sid: str) -> dict:
+    store = Store(Settings(database_url=url))
+    try:
+        return store.results.summary(sid)[0]
+    finally:
+        store.close()
+
+
+def _result_rows(url: str, sid: str) -> int:
+    from sqlalchemy import func, select
+
+    from service.store.tables import Result
+
+    store = Store(Settings(database_url=url))
+    try:
+        with store.db.read() as s:
+            return s.scalar(
+                select(func.count()).select_from(Result).where(Result.scenario_id == sid)
+            )
+    finally:
+        store.close()
+
+
+def _database(backend: str, tmp_path: Path, request: pytest.FixtureRequest) -> str:
+    if backend == "sqlite":
+        url = f"sqlite:///{tmp_path / 'engine.db'}"
+        upgrade(url)
+        return url
+    return request.getfixturevalue("database_url_postgresql")
+
+
+def _submit(url: str, body: dict) -> str:
+    store = Store(Settings(database_url=url))
+    try:
+        return submit(store, store.settings, resolve_body(body))[0].id
+    finally:
+        store.close()
+
+
+def _long_body(satellites: int = 4, samples: int = 2880, degree: int = 40) -> dict:
+    body = small_scenario(satellites=satellites, samples=samples)
+    body["overrides"]["force_model"]["gravity"] = {"degree": degree, "order": degree}
+    return body
+
+
+@pytest.fixture
+def database_url_postgresql(postgres_url: str) -> str:
+    """The session's PostgreSQL database, emptied (as the ``database_url`` fixture does)."""
+    from sqlalchemy import text
+
+    from service.store.tables import Base
+
+    store = Store(Settings(database_url=postgres_url))
+    with store.db.engine.begin() as conn:
+        names = ", ".join(t.name for t in Base.metadata.sorted_tables)
+        conn.execute(text(f"TRUNCATE {names} RESTART IDENTITY CASCADE"))
+    store.close()
+    return postgres_url
+
+
+@pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
+def test_end_to_end_over_http_equals_lunarbeam_run(backend, tmp_path, request):
+    url = _database(backend, tmp_path, request)
     port = free_port()
     base = f"http://127.0.0.1:{port}"
-    env = lunarbeam_env(f"sqlite:///{tmp_path / 'e2e.db'}", LUNARBEAM_EMBEDDED_WORKERS="1")
-    server = start(["serve", "--port", str(port)], env)
+    server = start(["serve", "--port", str(port)], lunarbeam_env(url))
     try:
         wait_until_serving(base)
         body = small_scenario()
         r = httpx.post(f"{base}/v1/scenarios", json=body)
         assert r.status_code == 202
-        url = f"{base}{r.headers['location']}"
-        wait_for(
-            lambda: httpx.get(url).json()["status"] in ("succeeded", "failed"),
-            120,
-            "the scenario to finish",
-        )
-        assert httpx.get(url).json()["status"] == "succeeded"
-        served = httpx.get(f"{url}/summary").json()
+        status_url = f"{base}{r.headers['location']}"
+        wait_for(lambda: httpx.get(status_url).json()["status"] in FINISHED, 120, "the scenario")
+        assert httpx.get(status_url).json()["status"] == "succeeded"
+        served = httpx.get(f"{status_url}/summary").json()
     finally:
         stop(server)
-    local = _cli_summary(body, tmp_path)
-    assert served == local
-
-
-def test_two_workers_share_one_scenario_on_postgresql(postgres_url, tmp_path):
-    client_store = Store(Settings(database_url=postgres_url, batch_satellites=2))
-    from service.submission import resolve_body, submit
-
-    body = small_scenario(satellites=8, samples=2880)
-    body["overrides"]["force_model"]["gravity"] = {"degree": 40, "order": 40}
-    spec = resolve_body(body)
-    sid = submit(client_store, client_store.settings, spec)[0].id
-    env = lunarbeam_env(postgres_url, LUNARBEAM_WORKER_THREADS="1")
-    import psycopg
-
-    # Hold the ephemeris table: a worker that has claimed a batch then waits on its first read
-    # there, so the second worker must claim another batch (SKIP LOCKED) — whatever their
-    # start-up times. Released once both hold a task.
-    blocker = psycopg.connect(postgres_url.replace("postgresql+psycopg://", "postgresql://"))
-    blocker.execute("LOCK TABLE ephemerides IN ACCESS EXCLUSIVE MODE")
-    workers = [start(["worker"], env), start(["worker"], env)]
-    try:
-        wait_for(
-            lambda: (
-                len({t.worker_id for t in _tasks(postgres_url, sid) if t.status == "running"}) == 2
-            ),
-            120,
-            "both workers to claim",
-        )
-        blocker.rollback()
-        wait_for(lambda: _status(postgres_url, sid) in ("succeeded", "failed"), 180, "finish")
-    finally:
-        blocker.close()
-        for w in workers:
-            stop(w)
-    assert _status(postgres_url, sid) == "succeeded"
-    tasks = _tasks(postgres_url, sid)
-    assert len({t.worker_id for t in tasks}) == 2  # both workers took tasks
-    assert all(t.status == "done" and t.attempts == 1 for t in tasks)  # none ran twice
-    served, _ = client_store.results.summary(sid)
-    client_store.close()
     assert served == _cli_summary(body, tmp_path)
+    assert_no_orphans()
 
 
 @pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
-def test_worker_killed_mid_task_loses_nothing(backend, tmp_path, request):
-    url = (
-        f"sqlite:///{tmp_path / 'kill.db'}"
-        if backend == "sqlite"
-        else request.getfixturevalue("postgres_url")
-    )
-    from service.store.migrate import upgrade
-    from service.submission import resolve_body, submit
+def test_worker_killed_mid_propagation_loses_nothing(backend, tmp_path, request):
+    url = _database(backend, tmp_path, request)
+    trace = tmp_path / "tasks.trace"
+    body = _long_body(satellites=2, samples=8000, degree=50)
+    sid = _submit(url, body)
+    port = free_port()
+    env = lunarbeam_env(url, LUNARBEAM_TASK_TRACE_FILE=str(trace))
+    server = start(["serve", "--port", str(port)], env)
+    try:
+        wait_for(lambda: starts(trace), 120, "the propagation to start")
+        victim = trace_lines(trace)[0][2]
+        os.kill(victim, signal.SIGKILL)
+        wait_for(lambda: _status(url, sid) in FINISHED, 180, "the scenario to finish")
+        assert _status(url, sid) == "succeeded"
+    finally:
+        stop(server)
+    batches = starts(trace)
+    assert len(batches) == 2 and batches[0] == batches[1]  # the killed batch started again
+    pids = {pid for event, _, pid in trace_lines(trace) if event == "start"}
+    assert victim in pids and len(pids) >= 2  # the nanny brought a new worker process
+    assert _served_summary(url, sid) == _cli_summary(body, tmp_path)
+    assert_no_orphans()
 
-    upgrade(url)
-    store = Store(Settings(database_url=url, batch_satellites=4))
-    body = small_scenario(satellites=4, samples=1440)
-    body["overrides"]["force_model"]["gravity"] = {"degree": 40, "order": 40}
-    sid = submit(store, store.settings, resolve_body(body))[0].id
-    env = lunarbeam_env(url, LUNARBEAM_BATCH_SATELLITES="4")
-    victim = start(["worker"], env)
+
+def test_scheduler_killed_and_restarted_mid_run(database_url_postgresql, tmp_path):
+    url = database_url_postgresql
+    trace = tmp_path / "tasks.trace"
+    body = _long_body(satellites=4, samples=6000, degree=40)
+    sid = _submit(url, body)
+    port = free_port()
+    cluster = f"tcp://127.0.0.1:{port}"
+    env = lunarbeam_env(
+        url,
+        LUNARBEAM_CLUSTER=cluster,
+        LUNARBEAM_TASK_TRACE_FILE=str(trace),
+        LUNARBEAM_BATCH_SATELLITES="1",
+    )
+    scheduler = start_scheduler(port, env)
+    worker = start(["worker"], env)
+    dispatcher = start(["dispatch"], env)
     try:
         wait_for(
-            lambda: any(t.status == "running" and t.kind == "propagate" for t in _tasks(url, sid)),
-            60,
-            "the worker to start propagating",
+            lambda: any(e == "end" for e, k, _ in trace_lines(trace) if k.startswith("prop")),
+            120,
+            "a first batch to commit",
         )
-        victim.send_signal(signal.SIGKILL)
-        victim.wait()
-        assert store.scenarios.get(sid).status == "running"
-        with pytest.raises(ResultsNotReady):
-            store.results.summary(sid)
-        rescuer = start(["worker"], env)
-        try:
-            wait_for(lambda: _status(url, sid) in ("succeeded", "failed"), 180, "finish")
-        finally:
-            stop(rescuer)
+        scheduler.send_signal(signal.SIGKILL)
+        scheduler.wait()
+        committed = {k for e, k, _ in trace_lines(trace) if e == "end" and k.startswith("prop")}
+        scheduler = start_scheduler(port, env)
+        wait_for(lambda: _status(url, sid) in FINISHED, 240, "the scenario to finish")
+        assert _status(url, sid) == "succeeded"
     finally:
-        stop(victim)
-    assert _status(url, sid) == "succeeded"
-    prop = [t for t in _tasks(url, sid) if t.kind == "propagate"]
-    assert prop[0].attempts == 2
-    served, _ = store.results.summary(sid)
-    store.close()
-    assert served == _cli_summary(body, tmp_path)
+        for proc in (dispatcher, worker, scheduler):
+            stop(proc)
+    runs = Counter(starts(trace))
+    assert len(runs) == 4
+    assert all(runs[key] == 1 for key in committed)  # committed batches were not run again
+    assert _served_summary(url, sid) == _cli_summary(body, tmp_path)
+    assert_no_orphans()
 
 
-def test_sigterm_gives_the_running_task_back(tmp_path):
-    from service.store.migrate import upgrade
-    from service.submission import resolve_body, submit
-
-    url = f"sqlite:///{tmp_path / 'term.db'}"
+def test_serve_killed_leaves_no_process_and_a_restart_finishes(tmp_path):
+    url = f"sqlite:///{tmp_path / 'killed.db'}"
     upgrade(url)
-    store = Store(Settings(database_url=url, batch_satellites=4))
-    body = small_scenario(satellites=4, samples=2880)
-    body["overrides"]["force_model"]["gravity"] = {"degree": 60, "order": 60}
-    sid = submit(store, store.settings, resolve_body(body))[0].id
-    worker = start(["worker"], lunarbeam_env(url, LUNARBEAM_BATCH_SATELLITES="4"))
+    trace = tmp_path / "tasks.trace"
+    body = _long_body(satellites=2, samples=6000, degree=50)
+    sid = _submit(url, body)
+    port = free_port()
+    env = lunarbeam_env(url, LUNARBEAM_TASK_TRACE_FILE=str(trace))
+    server = start(["serve", "--port", str(port)], env)
     try:
-        wait_for(lambda: any(t.status == "running" for t in _tasks(url, sid)), 60, "a claim")
-        worker.send_signal(signal.SIGTERM)
-        assert worker.wait(timeout=60) == 0
+        wait_for(lambda: starts(trace), 120, "the propagation to start")
+        server.send_signal(signal.SIGKILL)
+        server.wait()
+        assert_no_orphans()  # the worker processes died with it
+        assert _status(url, sid) in ("queued", "running")
+        server = start(["serve", "--port", str(port)], env)
+        wait_for(lambda: _status(url, sid) in FINISHED, 180, "the scenario to finish")
+        assert _status(url, sid) == "succeeded"
     finally:
-        stop(worker)
-    task = next(t for t in _tasks(url, sid) if t.kind == "propagate")
-    assert task.status == "queued" and task.attempts == 0 and task.worker_id is None
-    assert store.scenarios.get(sid).status == "running"
+        stop(server)
+    assert _served_summary(url, sid) == _cli_summary(body, tmp_path)
+    assert _result_rows(url, sid) == 1
+    assert_no_orphans()
+
+
+def test_leading_dispatcher_killed_the_other_takes_over(database_url_postgresql, tmp_path):
+    url = database_url_postgresql
+    trace = tmp_path / "tasks.trace"
+    body = _long_body(satellites=2, samples=8000, degree=50)
+    port = free_port()
+    env = lunarbeam_env(
+        url, LUNARBEAM_CLUSTER=f"tcp://127.0.0.1:{port}", LUNARBEAM_TASK_TRACE_FILE=str(trace)
+    )
+    scheduler = start_scheduler(port, env)
+    worker = start(["worker"], env)
+    ports = [free_port(), free_port()]
+    leader = start(["serve", "--port", str(ports[0])], env)
+    wait_until_serving(f"http://127.0.0.1:{ports[0]}")
+    standby = start(["serve", "--port", str(ports[1])], env)
+    try:
+        wait_until_serving(f"http://127.0.0.1:{ports[1]}")
+        sid = httpx.post(f"http://127.0.0.1:{ports[1]}/v1/scenarios", json=body).json()["id"]
+        wait_for(lambda: _status(url, sid) == "running", 120, "the leader to start it")
+        leader.send_signal(signal.SIGKILL)
+        leader.wait()
+        wait_for(lambda: _status(url, sid) in FINISHED, 180, "the standby to finish it")
+        assert _status(url, sid) == "succeeded"
+    finally:
+        for proc in (standby, leader, worker, scheduler):
+            stop(proc)
+    runs = Counter(starts(trace))
+    assert list(runs.values()) == [1]  # the standby re-attached to the running batch
+    assert _served_summary(url, sid) == _cli_summary(body, tmp_path)
+    assert_no_orphans()
+
+
+def test_two_workers_share_one_scenario_on_an_external_scheduler(database_url_postgresql, tmp_path):
+    url = database_url_postgresql
+    trace = tmp_path / "tasks.trace"
+    body = _long_body(satellites=8, samples=2880, degree=40)
+    sid = _submit(url, body)
+    port = free_port()
+    env = lunarbeam_env(
+        url,
+        LUNARBEAM_CLUSTER=f"tcp://127.0.0.1:{port}",
+        LUNARBEAM_TASK_TRACE_FILE=str(trace),
+        LUNARBEAM_WORKER_THREADS="1",
+    )
+    scheduler = start_scheduler(port, env)
+    workers = start(["worker", "--nworkers", "2"], env)
+    dispatcher = start(["dispatch"], env)
+    try:
+        wait_for(lambda: _status(url, sid) in FINISHED, 180, "the scenario to finish")
+        assert _status(url, sid) == "succeeded"
+    finally:
+        for proc in (dispatcher, workers, scheduler):
+            stop(proc)
+    runs = Counter(starts(trace))
+    assert len(runs) == 4 and set(runs.values()) == {1}  # four batches, none ran twice
+    assert len({pid for e, k, pid in trace_lines(trace) if e == "start"}) == 2  # both worked
+    assert _served_summary(url, sid) == _cli_summary(body, tmp_path)
+    assert_no_orphans()
+
+
+def test_poison_pill_batch_fails_its_scenario_and_spares_the_others(tmp_path):
+    url = f"sqlite:///{tmp_path / 'poison.db'}"
+    upgrade(url)
+    poisoned = small_scenario()
+    poisoned["overrides"]["name"] = "poison"
+    bad = _submit(url, poisoned)
+    healthy = small_scenario(satellites=2, samples=60)  # another grid: no satellite shared
+    good = _submit(url, healthy)
+    port = free_port()
+    env = lunarbeam_env(url, LUNARBEAM_TEST_POISON_SCENARIO="poison")
+    server = start(["serve", "--port", str(port)], env)
+    try:
+        wait_for(lambda: {_status(url, bad), _status(url, good)} <= set(FINISHED), 240, "both")
+        store = Store(Settings(database_url=url))
+        failed = store.scenarios.get(bad)
+        store.close()
+    finally:
+        stop(server)
+    assert failed.status == "failed"
+    assert re.match(
+        rf"worker lost 3 times while propagating satellites (1, 2|3, 4) \(of scenario {bad}\)$",
+        failed.error,
+    ), failed.error
+    store = Store(Settings(database_url=url))
+    spared = store.scenarios.get(good)
     store.close()
+    assert spared.status == "succeeded", spared.error
+    assert_no_orphans()
 
 
-def test_worker_killed_during_the_result_write_leaves_nothing_partial(postgres_url, tmp_path):
+def test_worker_killed_during_the_result_write_leaves_nothing_partial(
+    database_url_postgresql, tmp_path
+):
     """The result transaction is caught mid-way: a lock held on ``results`` makes the worker's
     INSERT wait after its time-series chunks went in; SIGKILL then, and nothing is stored."""
-    from service.store.migrate import upgrade
-    from service.submission import resolve_body, submit
-
-    upgrade(postgres_url)
-    store = Store(Settings(database_url=postgres_url, batch_satellites=4))
+    url = database_url_postgresql
+    trace = tmp_path / "tasks.trace"
     body = small_scenario(satellites=4, samples=600)
-    sid = submit(store, store.settings, resolve_body(body))[0].id
-    env = lunarbeam_env(postgres_url, LUNARBEAM_BATCH_SATELLITES="4")
-    libpq = postgres_url.replace("postgresql+psycopg://", "postgresql://")
-    import psycopg
-
+    sid = _submit(url, body)
+    libpq = url.replace("postgresql+psycopg://", "postgresql://")
     blocker = psycopg.connect(libpq)
     blocker.execute("LOCK TABLE results IN ACCESS EXCLUSIVE MODE")
-    victim = start(["worker"], env)
 
     def insert_waiting() -> bool:
         with psycopg.connect(libpq, autocommit=True) as probe:
@@ -215,53 +341,37 @@ def test_worker_killed_during_the_result_write_leaves_nothing_partial(postgres_u
                 > 0
             )
 
+    port = free_port()
+    env = lunarbeam_env(url, LUNARBEAM_TASK_TRACE_FILE=str(trace))
+    server = start(["serve", "--port", str(port)], env)
     try:
         wait_for(insert_waiting, 120, "the worker to block inside its result transaction")
-        victim.send_signal(signal.SIGKILL)
-        victim.wait()
-    finally:
-        stop(victim)
+        victim = next(pid for e, k, pid in trace_lines(trace) if k.startswith("analyse"))
+        os.kill(victim, signal.SIGKILL)
+        wait_for(lambda: not Path(f"/proc/{victim}").exists(), 30, "the worker to die")
+        with psycopg.connect(libpq, autocommit=True) as conn:
+            chunks = conn.execute(
+                "SELECT count(*) FROM series_chunks WHERE scenario_id = %s", (sid,)
+            ).fetchone()[0]
+        assert chunks == 0  # the killed transaction's chunks are gone with it
         blocker.rollback()
-        blocker.close()
-    with psycopg.connect(libpq, autocommit=True) as conn:
-        chunks = conn.execute(
-            "SELECT count(*) FROM series_chunks WHERE scenario_id = %s", (sid,)
-        ).fetchone()[0]
-        results = conn.execute(
-            "SELECT count(*) FROM results WHERE scenario_id = %s", (sid,)
-        ).fetchone()[0]
-    assert chunks == 0 and results == 0
-    assert store.scenarios.get(sid).status == "running"
-    rescuer = start(["worker"], env)
-    try:
-        wait_for(lambda: _status(postgres_url, sid) in ("succeeded", "failed"), 120, "finish")
+        wait_for(lambda: _status(url, sid) in FINISHED, 120, "the scenario to finish")
     finally:
-        stop(rescuer)
-    assert _status(postgres_url, sid) == "succeeded"
-    served, _ = store.results.summary(sid)
-    store.close()
-    assert served == _cli_summary(body, tmp_path)
+        blocker.close()
+        stop(server)
+    assert _status(url, sid) == "succeeded"
+    assert _served_summary(url, sid) == _cli_summary(body, tmp_path)
+    assert_no_orphans()
 
 
-def test_stopping_serve_stops_its_embedded_workers(tmp_path):
+def test_sigterm_stops_serve_and_its_cluster(tmp_path):
     port = free_port()
     env = lunarbeam_env(f"sqlite:///{tmp_path / 'serve.db'}", LUNARBEAM_EMBEDDED_WORKERS="2")
     server = start(["serve", "--port", str(port)], env)
     try:
         wait_until_serving(f"http://127.0.0.1:{port}")
-        children_file = Path(f"/proc/{server.pid}/task/{server.pid}/children")
-        children = [int(p) for p in children_file.read_text().split()]
-        assert len(children) == 2
         server.send_signal(signal.SIGTERM)
         assert server.wait(timeout=60) == 0
     finally:
         stop(server)
-
-    def gone() -> bool:
-        return not any(
-            Path(f"/proc/{pid}/cmdline").exists()
-            and "service.cli" in Path(f"/proc/{pid}/cmdline").read_text()
-            for pid in children
-        )
-
-    wait_for(gone, 30, "the embedded workers to exit")
+    assert_no_orphans()

@@ -4,11 +4,9 @@ and CSV) and its plot, refusals, and ownership."""
 from __future__ import annotations
 
 import pytest
-from sqlalchemy import select
 
-from service.store.tables import Task
 from tests.service.conftest import small_scenario
-from tests.service.test_worker_queue import _drain
+from tests.service.running import run_until_idle, starts
 
 GRID = {
     "link.transmit_power_w": [250.0, 500.0, 1000.0, 2000.0, 4000.0],
@@ -16,18 +14,15 @@ GRID = {
 }
 
 
-def test_ten_point_link_sweep_runs_exactly_one_propagation(client, settings, store):
+def test_ten_point_link_sweep_runs_exactly_one_propagation(client, settings, trace):
     r = client.post("/v1/sweeps", json={"name": "link", "base": small_scenario(), "grid": GRID})
     assert r.status_code == 202
     sweep = r.json()
     assert len(sweep["points"]) == 10 and sweep["status"] == "running"
-    ids = [p["scenario_id"] for p in sweep["points"]]
-    with store.db.read() as s:
-        propagations = s.scalars(
-            select(Task).where(Task.scenario_id.in_(ids), Task.kind == "propagate")
-        ).all()
-    assert sum(len(t.satellites) for t in propagations) == 4  # each satellite once, in all
-    _drain(settings)
+    run_until_idle(settings)
+    batches = starts(trace, "propagate")
+    assert len(batches) == len(set(batches)) == 2  # 4 satellites in batches of 2, each once
+    assert len(starts(trace, "analyse")) == 10
     table = client.get(f"/v1/sweeps/{sweep['id']}").json()
     assert table["status"] == "succeeded"
     by_values = {

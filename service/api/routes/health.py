@@ -33,10 +33,10 @@ def readyz(store: StoreDep) -> dict[str, str]:
 
 @router.get("/metrics", response_class=Response)
 def metrics(request: Request, store: StoreDep) -> Response:
-    """Prometheus text exposition: requests, latency, queue depth, task durations."""
+    """Prometheus text exposition: requests, latency, queue depth, scenario run time."""
     m = request.app.state.metrics
-    depth, durations = store.queue.stats()
+    depth, seconds = store.scenarios.counts_and_durations()
     m.queue_depth.set(depth)
-    for kind, seconds in durations.items():
-        m.task_seconds.labels(kind).set(seconds)
+    if seconds is not None:
+        m.scenario_seconds.set(seconds)
     return Response(generate_latest(m.registry), media_type=CONTENT_TYPE_LATEST)

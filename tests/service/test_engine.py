@@ -1,50 +1,32 @@
-"""The queue and workers on both databases: completion, equality with the in-process run,
-results endpoints, lease expiry and re-claim, cancellation, the propagation cache."""
+"""The engine (dispatcher + Dask, in-process cluster) on both databases: completion, equality
+with the in-process run, results endpoints, cancellation, deduplication, timeouts, atomic and
+idempotent result writes, the propagation cache."""
 
 from __future__ import annotations
 
 import csv
 import io
-from datetime import timedelta
+import threading
 
 import numpy as np
 import pytest
-from sqlalchemy import select, update
+from sqlalchemy import func, select
 
-from service.store import LeaseLost
-from service.store.db import now_utc
-from service.store.tables import EphemerisEntry, Task
+from service.store.tables import EphemerisEntry, Result, Scenario, SeriesChunk
 from service.submission import resolve_body
 from tests.service.conftest import small_scenario
+from tests.service.running import run_until_idle, starts, trace_lines
 from workers.pipeline import run_scenario
-from workers.worker import Worker
 
 M_KM = 1e-3
 
 
-def _drain(settings, limit: int = 50) -> int:
-    """Run a worker in this process until the queue is empty."""
-    worker = Worker(settings)
-    done = 0
-    while done < limit:
-        claim = worker.store.queue.claim(worker.worker_id)
-        if claim is None:
-            break
-        worker._execute(claim)
-        done += 1
-    worker.store.close()
-    return done
-
-
-def _tasks(store, sid):
-    with store.db.read() as s:
-        return list(s.scalars(select(Task).where(Task.scenario_id == sid).order_by(Task.id)))
-
-
-def test_worker_runs_scenario_and_summary_equals_in_process_run(client, settings, store):
+def test_engine_runs_scenario_and_summary_equals_in_process_run(client, settings, trace):
     body = small_scenario()
     sid = client.post("/v1/scenarios", json=body).json()["id"]
-    assert _drain(settings) == 3  # two propagation batches of 2 satellites, one analysis
+    run_until_idle(settings)
+    assert len(starts(trace, "propagate")) == 2  # two batches of 2 satellites
+    assert len(starts(trace, "analyse")) == 1
     status = client.get(f"/v1/scenarios/{sid}").json()
     assert status["status"] == "succeeded" and status["progress"] == 1.0
     summary = client.get(f"/v1/scenarios/{sid}/summary").json()
@@ -53,12 +35,11 @@ def test_worker_runs_scenario_and_summary_equals_in_process_run(client, settings
     for panel, values in local.summary["panels"].items():
         for key, value in values.items():
             assert summary["panels"][panel][key] == pytest.approx(value, rel=1e-12)
-    assert all(t.attempts == 1 and t.status == "done" for t in _tasks(store, sid))
 
 
 def test_timeseries_window_stride_fields_and_csv(client, settings):
     sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     full = client.get(f"/v1/scenarios/{sid}/timeseries").json()
     assert len(full["time"]) == 120 and full["time"][0] == "2025-01-01T00:00:00.000Z"
     assert set(full) >= {
@@ -99,7 +80,7 @@ def test_access_windows_and_ephemeris_json_and_oem(client, settings, tmp_path):
     from oem import OrbitEphemerisMessage
 
     sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     windows = client.get(f"/v1/scenarios/{sid}/access").json()
     assert windows and all(w["duration_s"] > 0 for w in windows)
     assert {w["satellite"] for w in windows} <= {1, 2, 3, 4}
@@ -117,60 +98,37 @@ def test_access_windows_and_ephemeris_json_and_oem(client, settings, tmp_path):
     assert client.get(f"/v1/scenarios/{sid}/satellites/9/ephemeris").status_code == 404
 
 
-def test_expired_lease_is_reclaimed_and_late_completion_is_refused(client, settings, store):
-    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    first = store.queue.claim("worker-a")
-    assert first is not None and first.attempt == 1
-    with store.db.write() as s:  # worker-a "dies": its lease runs out
-        s.execute(
-            update(Task)
-            .where(Task.id == first.task_id)
-            .values(lease_expires_at=now_utc() - timedelta(seconds=1))
-        )
-    again = store.queue.claim("worker-b")
-    assert again.task_id == first.task_id and again.attempt == 2
-    with pytest.raises(LeaseLost), store.db.write() as s:
-        store.queue.complete(s, first, "worker-a")
-    with pytest.raises(LeaseLost):
-        store.queue.heartbeat(first, "worker-a", 0.5)
-    store.queue.release(again, "worker-b")
-    _drain(settings)
-    assert client.get(f"/v1/scenarios/{sid}").json()["status"] == "succeeded"
+def test_cancelling_a_running_scenario_stops_its_batch_and_stores_nothing(
+    client, settings, store, trace
+):
+    body = small_scenario(satellites=2, samples=20000)
+    body["overrides"]["force_model"]["gravity"] = {"degree": 80, "order": 80}
+    sid = client.post("/v1/scenarios", json=body).json()["id"]
+
+    def cancel_once_running() -> None:
+        while client.get(f"/v1/scenarios/{sid}").json()["status"] != "running":
+            threading.Event().wait(0.05)
+        assert client.delete(f"/v1/scenarios/{sid}").json()["outcome"] == "cancelled"
+
+    canceller = threading.Thread(target=cancel_once_running)
+    canceller.start()
+    run_until_idle(settings)
+    canceller.join()
+    assert [event for event, _, _ in trace_lines(trace)] == ["start", "end"]  # one batch, stopped
+    assert client.get(f"/v1/scenarios/{sid}").json()["status"] == "cancelled"
+    with store.db.read() as s:
+        assert s.scalar(select(func.count()).select_from(EphemerisEntry)) == 0
 
 
-def test_task_fails_after_max_attempts(client, settings, store):
-    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    for _ in range(settings.task_max_attempts):
-        claim = store.queue.claim("dying-worker")
-        with store.db.write() as s:
-            s.execute(
-                update(Task)
-                .where(Task.id == claim.task_id)
-                .values(lease_expires_at=now_utc() - timedelta(seconds=1))
-            )
-    store.queue.claim("last-worker")
-    status = client.get(f"/v1/scenarios/{sid}").json()
-    assert status["status"] == "failed" and "gave up after 3 attempts" in status["error"]
-
-
-def test_cancel_running_scenario_stops_its_tasks(client, settings, store):
-    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    claim = store.queue.claim("worker-a")
-    assert client.delete(f"/v1/scenarios/{sid}").json()["outcome"] == "cancelled"
-    with pytest.raises(LeaseLost):
-        store.queue.heartbeat(claim, "worker-a", 0.1)
-    assert _drain(settings) == 0
-    assert {t.status for t in _tasks(store, sid)} == {"cancelled"}
-
-
-def test_second_scenario_reuses_cached_ephemerides(client, settings, store):
+def test_second_scenario_reuses_cached_ephemerides(client, settings, store, trace):
     body = small_scenario()
     first = client.post("/v1/scenarios", json=body).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     body["overrides"]["link"] = {"transmit_power_w": 2000.0}  # a link-only change
     second = client.post("/v1/scenarios", json=body).json()["id"]
-    assert [t.kind for t in _tasks(store, second)] == ["analyse"]
-    assert _drain(settings) == 1
+    before = len(starts(trace, "propagate"))
+    run_until_idle(settings)
+    assert len(starts(trace, "propagate")) == before  # nothing propagated again
     a = client.get(f"/v1/scenarios/{first}/summary").json()["panels"]["tracking"]
     b = client.get(f"/v1/scenarios/{second}/summary").json()["panels"]["tracking"]
     assert b["mean_harvested_power_w"] == pytest.approx(2 * a["mean_harvested_power_w"], rel=1e-12)
@@ -179,8 +137,9 @@ def test_second_scenario_reuses_cached_ephemerides(client, settings, store):
 
 
 def test_task_past_its_timeout_fails_the_scenario(client, settings):
-    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    _drain(settings.model_copy(update={"task_timeout_s": 1e-6}))
+    body = small_scenario(satellites=2, samples=1440)
+    sid = client.post("/v1/scenarios", json=body).json()["id"]
+    run_until_idle(settings.model_copy(update={"task_timeout_s": 1e-6}))
     status = client.get(f"/v1/scenarios/{sid}").json()
     assert status["status"] == "failed" and "timed out" in status["error"]
 
@@ -203,58 +162,104 @@ def test_api_answers_503_while_the_database_is_unreachable(tmp_path):
 
 
 def test_failure_while_writing_results_leaves_nothing_partial(client, settings, store):
-    from service.store.tables import Result, Scenario, SeriesChunk
+    from service.store.results import ResultStore
 
-    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
-    worker = Worker(settings)
-    original = worker.store.results.put_results
+    body = small_scenario()
+    sid = client.post("/v1/scenarios", json=body).json()["id"]
+    _, local = run_scenario(resolve_body(body))
+    original = ResultStore._add_results
 
-    def crash_after_writing(*args, **kwargs):
-        original(*args, **kwargs)  # every chunk and the result are added to the transaction…
+    def crash_after_writing(self, *args, **kwargs):
+        original(self, *args, **kwargs)  # every chunk and the result are added to the transaction…
         raise RuntimeError("worker died mid-write")  # …which then never commits
 
-    worker.store.results.put_results = crash_after_writing
-    while (claim := worker.store.queue.claim(worker.worker_id)) is not None:
-        worker._execute(claim)
-        if claim.kind == "analyse":
-            break
-    worker.store.close()
+    ResultStore._add_results = crash_after_writing
+    try:
+        with pytest.raises(RuntimeError, match="mid-write"):
+            store.results.put_results(sid, local.summary, local.series, local.windows)
+    finally:
+        ResultStore._add_results = original
     with store.db.read() as s:
-        assert s.scalar(select(Scenario.status).where(Scenario.id == sid)) == "running"
+        assert s.scalar(select(Scenario.status).where(Scenario.id == sid)) == "queued"
         assert (
             list(s.scalars(select(SeriesChunk.chunk).where(SeriesChunk.scenario_id == sid))) == []
         )
         assert s.get(Result, sid) is None
     assert client.get(f"/v1/scenarios/{sid}/summary").status_code == 409
-    _drain(settings)  # the analysis was re-queued (attempt 2) and now completes
-    assert client.get(f"/v1/scenarios/{sid}/summary").status_code == 200
+    run_until_idle(settings)
+    assert client.get(f"/v1/scenarios/{sid}/summary").json()["access"] == local.summary["access"]
 
 
-def test_identical_satellites_of_concurrent_scenarios_are_propagated_once(client, settings, store):
+def test_the_analysis_run_twice_at_once_leaves_one_result(client, settings, store):
+    from workers.satellites import SOFTWARE_VERSION
+    from workers.tasks import analyse_task, bind_settings, propagate_task
+
+    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    row = store.scenarios.get(sid)
+    keys = row.satellite_keys
+    bind_settings(settings)
+    try:
+        done = propagate_task("batch", SOFTWARE_VERSION, row.spec, list(range(len(keys))), keys)
+        assert done["status"] == "ok" and done["propagated"] == 4
+        outcomes: list[dict] = []
+        runs = [
+            threading.Thread(
+                target=lambda n=n: outcomes.append(
+                    analyse_task(f"analyse-{n}", SOFTWARE_VERSION, sid, row.spec, keys, done)
+                )
+            )
+            for n in range(2)
+        ]
+        for t in runs:
+            t.start()
+        for t in runs:
+            t.join()
+    finally:
+        bind_settings(None)
+    assert sorted(o["stored"] for o in outcomes) == [False, True]
+    with store.db.read() as s:
+        assert s.scalar(select(func.count()).select_from(Result)) == 1
+        fields = s.scalar(
+            select(func.count(func.distinct(SeriesChunk.field))).where(
+                SeriesChunk.scenario_id == sid
+            )
+        )
+    assert fields == len(client.get(f"/v1/scenarios/{sid}/timeseries").json()) - 1
+    assert client.get(f"/v1/scenarios/{sid}").json()["status"] == "succeeded"
+
+
+def test_identical_satellites_of_concurrent_scenarios_are_propagated_once(client, settings, trace):
     body = small_scenario()
     ids = []
     for power in (500.0, 1000.0, 2000.0):  # a link-only change: same ephemerides
         body["overrides"]["link"] = {"transmit_power_w": power}
         ids.append(client.post("/v1/scenarios", json=body).json()["id"])
-    kinds = [[(t.kind, t.status) for t in _tasks(store, sid)] for sid in ids]
-    assert kinds[0] == [("propagate", "queued"), ("propagate", "queued"), ("analyse", "waiting")]
-    assert kinds[1] == kinds[2] == [("analyse", "waiting")]  # waits for the first's ephemerides
-    assert _drain(settings) == 5  # two propagations and three analyses, nothing retried
+    run_until_idle(settings)
+    batches = starts(trace, "propagate")
+    assert len(batches) == len(set(batches)) == 2  # two batches for the three scenarios
+    assert len(starts(trace, "analyse")) == 3
     assert all(client.get(f"/v1/scenarios/{sid}").json()["status"] == "succeeded" for sid in ids)
 
 
-def test_waiting_scenario_gets_its_own_propagation_when_the_producer_is_cancelled(
-    client, settings, store
-):
-    body = small_scenario()
+def test_cancelling_the_producer_of_a_shared_batch_does_not_stop_it(client, settings, trace):
+    body = small_scenario(satellites=2, samples=20000)
+    body["overrides"]["force_model"]["gravity"] = {"degree": 60, "order": 60}
     first = client.post("/v1/scenarios", json=body).json()["id"]
     body["overrides"]["link"] = {"transmit_power_w": 2000.0}
     second = client.post("/v1/scenarios", json=body).json()["id"]
-    assert [t.kind for t in _tasks(store, second)] == ["analyse"]
-    client.delete(f"/v1/scenarios/{first}")  # its propagation will never deliver
-    assert sorted(t.kind for t in _tasks(store, second)) == ["analyse", "propagate"]
-    _drain(settings)
+
+    def cancel_first_once_running() -> None:
+        while client.get(f"/v1/scenarios/{first}").json()["status"] != "running":
+            threading.Event().wait(0.05)
+        client.delete(f"/v1/scenarios/{first}")  # its batch is the second's too
+
+    canceller = threading.Thread(target=cancel_first_once_running)
+    canceller.start()
+    run_until_idle(settings)
+    canceller.join()
+    assert client.get(f"/v1/scenarios/{first}").json()["status"] == "cancelled"
     assert client.get(f"/v1/scenarios/{second}").json()["status"] == "succeeded"
+    assert len(starts(trace, "propagate")) == 1  # the shared batch ran once, to its end
 
 
 def test_drift_free_scenario_reports_its_adjustments_and_formation(client, settings):
@@ -262,7 +267,7 @@ def test_drift_free_scenario_reports_its_adjustments_and_formation(client, setti
     body["overrides"]["satellites"]["initialisation"] = "mean_rate"
     body["overrides"]["satellites"]["constellation"]["raan_deg"] = [0.0]
     sid = client.post("/v1/scenarios", json=body).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     summary = client.get(f"/v1/scenarios/{sid}/summary").json()
     init = summary["initialisation"]
     assert init["mode"] == "mean_rate" and len(init["adjustments_m"]) == 4
@@ -278,7 +283,7 @@ def test_station_keeping_estimate_follows_its_first_order_model(client, settings
     body = small_scenario()
     body["overrides"]["station_keeping"] = {"phase_tolerance_deg": 0.001, "min_altitude_km": 500}
     sid = client.post("/v1/scenarios", json=body).json()["id"]
-    _drain(settings)
+    run_until_idle(settings)
     formation = client.get(f"/v1/scenarios/{sid}/summary").json()["formation"]
     sk = formation["station_keeping"]
     assert len(sk["delta_v_m_s"]) == 4 and all(v > 0 for v in sk["delta_v_m_s"])

@@ -1,0 +1,111 @@
+"""The engine as ``serve`` and ``dispatch`` run it: a cluster and a dispatcher thread.
+
+The embedded cluster starts before ``serve`` reports ready. An external scheduler may be
+down when the engine starts or go away later: the thread connects with backoff, and when the
+client gives up reconnecting (a scheduler restart outlives Dask's connect timeout) it connects
+afresh; the dispatcher then re-dispatches every live scenario.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+from sqlalchemy.exc import OperationalError
+
+from service.engine.cluster import Cluster, open_cluster
+from service.engine.dispatcher import Dispatcher
+from service.settings import Settings
+from service.store import Store
+
+__all__ = ["Engine"]
+
+log = logging.getLogger("lunarbeam.engine")
+
+
+class Engine:
+    def __init__(self, settings: Settings, *, processes: bool = True) -> None:
+        self.settings = settings
+        self.processes = processes
+        self.store = Store(settings)
+        self.cluster: Cluster | None = None
+        self.dispatcher: Dispatcher | None = None
+        self.stopping = threading.Event()
+        self.cycled = threading.Condition()
+        self.cycles = 0
+        self.thread = threading.Thread(target=self._run, name="lunarbeam-dispatcher", daemon=True)
+
+    def start(self) -> Engine:
+        if not self.settings.cluster:
+            self._connect()  # the embedded cluster is up before `serve` says it is ready
+        self.thread.start()
+        return self
+
+    def stop(self) -> None:
+        self.stopping.set()
+        self.thread.join(timeout=30)
+        if self.dispatcher is not None:
+            self.dispatcher.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        self.store.close()
+
+    def __enter__(self) -> Engine:
+        return self.start()
+
+    def __exit__(self, *_: object) -> None:
+        self.stop()
+
+    def wait_idle(self, timeout: float = 120.0) -> None:
+        """Block until a full cycle finds nothing live left to run (tests, scripts)."""
+        deadline = time.monotonic() + timeout
+        with self.cycled:
+            while True:
+                target = self.cycles + 2
+                self.cycled.wait_for(lambda t=target: self.cycles >= t, timeout=5.0)
+                dispatcher = self.dispatcher
+                if dispatcher is not None and dispatcher.idle() and not self.store.scenarios.live():
+                    return
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"scenarios still live after {timeout} s")
+
+    def _connect(self) -> None:
+        self.cluster = open_cluster(self.settings, processes=self.processes)
+        self.dispatcher = Dispatcher(self.settings, self.store, self.cluster.client)
+
+    def _run(self) -> None:
+        backoff = 0.5
+        while not self.stopping.is_set():
+            if self.cluster is None or self.cluster.client.status in ("closing", "closed"):
+                if not self._reconnect(backoff):
+                    backoff = min(backoff * 2, 15.0)
+                    continue
+                backoff = 0.5
+            try:
+                self.dispatcher.cycle()
+            except OperationalError as exc:
+                log.warning("database unavailable; dispatching resumes when it is back: %s", exc)
+            except OSError as exc:
+                log.warning("scheduler unreachable; dispatching resumes when it is back: %s", exc)
+            with self.cycled:
+                self.cycles += 1
+                self.cycled.notify_all()
+            self.stopping.wait(self.settings.dispatch_interval_s)
+
+    def _reconnect(self, backoff: float) -> bool:
+        if self.cluster is not None:
+            self.cluster.close()
+            self.cluster = None
+        if self.dispatcher is not None:
+            self.dispatcher.close()
+            self.dispatcher = None
+        try:
+            self._connect()
+            return True
+        except OSError as exc:
+            log.warning(
+                "cannot reach %s, retrying in %.1f s: %s", self.settings.cluster, backoff, exc
+            )
+            self.stopping.wait(backoff)
+            return False
