@@ -1,4 +1,6 @@
-# LunarBeam service image: slim Python, non-root, numba kernels compiled at build time.
+# LunarBeam image: slim Python, non-root, numba kernels compiled at build time. It runs the
+# service (the default command), `lunarbeam worker` and `dask scheduler` alike: one version of
+# LunarBeam and dask on every process of a cluster.
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \

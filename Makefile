@@ -38,6 +38,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/propagation.py
 	$(BIN)/python benchmarks/pipeline.py
 	$(BIN)/python benchmarks/service.py
+	$(BIN)/python benchmarks/engine.py overhead
+	$(BIN)/python benchmarks/engine.py latency
 
 reproduce: $(STAMP)
 	$(BIN)/lunarbeam reproduce --out reproduction

@@ -1,8 +1,10 @@
 """Load benchmark on loopback: 20 submitters and 100 pollers for 60 s against PostgreSQL with
 two workers, then a check that every submitted scenario succeeded with a correct summary.
 
-Starts ``lunarbeam serve`` (API + two embedded worker processes) on a throw-away PostgreSQL
-database. Submitters each post a small scenario (4 satellites, degree 8, 2 h; a different
+Starts, on a throw-away PostgreSQL database, a ``dask scheduler``, two ``lunarbeam worker``
+processes and ``lunarbeam serve`` (API + dispatcher) pointed at the scheduler (``--engine
+external``, the default), or ``lunarbeam serve`` with two embedded workers (``--engine
+embedded``). Submitters each post a small scenario (4 satellites, degree 8, 2 h; a different
 true-anomaly offset each time, so every one is propagated) every ``--submit-interval`` s;
 pollers each read a random submitted scenario's status every ``--poll-interval`` s. Prints
 throughput, p50/p99 latency and error counts, then waits (bounded) for the queue to drain and
@@ -10,6 +12,7 @@ checks every scenario's status and, for ``--verify`` of them, the summary agains
 in-process run of the same spec. Every request goes to 127.0.0.1; every loop is bounded.
 
     .venv/bin/python benchmarks/load.py [--seconds 60] [--submitters 20] [--pollers 100]
+        [--engine external|embedded]
 """
 
 from __future__ import annotations
@@ -28,7 +31,14 @@ import psycopg
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.service.processes import free_port, lunarbeam_env, start, stop, wait_until_serving
+from tests.service.processes import (
+    free_port,
+    lunarbeam_env,
+    start,
+    start_scheduler,
+    stop,
+    wait_until_serving,
+)
 
 ADMIN = "postgresql://postgres@127.0.0.1:5432/test"
 
@@ -114,6 +124,7 @@ def main() -> None:
     parser.add_argument("--poll-interval", type=float, default=1.0)
     parser.add_argument("--drain-seconds", type=float, default=600.0)
     parser.add_argument("--verify", type=int, default=10, help="summaries checked in-process")
+    parser.add_argument("--engine", choices=["external", "embedded"], default="external")
     args = parser.parse_args()
 
     name = f"lunarbeam_load_{uuid.uuid4().hex[:8]}"
@@ -125,16 +136,23 @@ def main() -> None:
     from service.store.migrate import upgrade
 
     upgrade(url)
-    server = start(
-        ["serve", "--port", str(port)],
-        lunarbeam_env(
-            url,
-            LUNARBEAM_EMBEDDED_WORKERS="2",
-            LUNARBEAM_WORKER_THREADS="1",
-            LUNARBEAM_BATCH_SATELLITES="4",
-            LUNARBEAM_SUBMISSIONS_PER_MINUTE="100000",
-        ),
+    env = lunarbeam_env(
+        url,
+        LUNARBEAM_EMBEDDED_WORKERS="2",
+        LUNARBEAM_WORKER_THREADS="1",
+        LUNARBEAM_BATCH_SATELLITES="4",
+        LUNARBEAM_SUBMISSIONS_PER_MINUTE="100000",
+        DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0",
     )
+    engine = []
+    if args.engine == "external":
+        scheduler_port = free_port()
+        env["LUNARBEAM_CLUSTER"] = f"tcp://127.0.0.1:{scheduler_port}"
+        env["LUNARBEAM_EMBEDDED_WORKERS"] = "0"
+        engine = [start_scheduler(scheduler_port, env), start(["worker"], env)]
+        engine.append(start(["worker"], env))
+    server = start(["serve", "--port", str(port)], env)
+    print(f"engine: {args.engine} (two workers of one thread), PostgreSQL")
     try:
         wait_until_serving(base)
         started = time.monotonic()
@@ -179,6 +197,8 @@ def main() -> None:
             print(f"summaries checked against in-process runs: {checked}, mismatches: {mismatched}")
     finally:
         stop(server)
+        for proc in reversed(engine):
+            stop(proc)
         with psycopg.connect(ADMIN, autocommit=True) as conn:
             conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
 

@@ -55,7 +55,7 @@ class Settings(BaseSettings):
     test_poison_scenario: str | None = Field(
         None, description="tests only: a propagation of the scenario of this name exits its process"
     )
-    batch_satellites: int = Field(10, ge=1, le=1000, description="satellites per propagation task")
+    batch_satellites: int = Field(40, ge=1, le=1000, description="satellites per propagation task")
     max_body_bytes: int = Field(4 * 1024 * 1024, ge=1024)
     max_satellite_samples: int = Field(
         40 * 39360 * 4, ge=1, description="work bound: satellites × samples per scenario"

@@ -27,6 +27,7 @@ import contextlib
 import logging
 import os
 import time
+from collections import OrderedDict
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -183,6 +184,7 @@ def propagate_task(
                 for (_, k), r in zip(todo, records_of(eph), strict=True)
             }
             _with_database(settings, lambda: store.results.put_ephemerides(entries))
+            _remember(entries)
             _with_database(settings, lambda: store.results.evict(store.scenarios.active_keys()))
         return {"status": "ok", "propagated": len(todo), "cached": len(indices) - len(todo)}
 
@@ -190,15 +192,31 @@ def propagate_task(
 
 
 _LAST_EPHEMERIS: dict[tuple[str, ...], Ephemeris] = {}
+_RECENT: OrderedDict[str, StoredEphemeris] = OrderedDict()
+RECENT_BYTES = 512 * 1024**2
+
+
+def _remember(entries: dict[str, StoredEphemeris]) -> None:
+    """Keep what this worker just propagated (and stored): Dask runs the analysis where its
+    batches ran when it can, and then it need not read them back (newest kept, up to
+    ``RECENT_BYTES``)."""
+    _RECENT.update(entries)
+    total = sum(e.states.nbytes for e in _RECENT.values())
+    while total > RECENT_BYTES and len(_RECENT) > len(entries):
+        _, dropped = _RECENT.popitem(last=False)
+        total -= dropped.states.nbytes
 
 
 def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Ephemeris:
-    """The scenario's stored ephemerides as one array. The last set is kept in memory, since
-    the points of a sweep (and reruns with another link) analyse the same satellites."""
+    """The scenario's ephemerides as one array: those this worker just propagated from memory,
+    the others from the database. The last set is kept too, since the points of a sweep (and
+    reruns with another link) analyse the same satellites."""
     wanted = tuple(keys)
     if wanted in _LAST_EPHEMERIS:
         return _LAST_EPHEMERIS[wanted]
-    stored = store.results.get_ephemerides(keys)
+    stored = {k: _RECENT[k] for k in keys if k in _RECENT}
+    if len(stored) < len(set(keys)):
+        stored.update(store.results.get_ephemerides([k for k in keys if k not in stored]))
     missing = [k for k in keys if k not in stored]
     if missing:
         raise RuntimeError(f"{len(missing)} ephemerides missing from the cache (evicted?)")

@@ -38,9 +38,32 @@ from service.store import LiveScenario, ProgressUpdate, Store
 from workers.satellites import SOFTWARE_VERSION
 from workers.task_protocol import EVENT_TOPIC, analysis_key, cancel_event_name
 
-__all__ = ["Dispatcher", "database_namespace"]
+__all__ = ["Dispatcher", "VersionMismatch", "database_namespace", "version_mismatches"]
 
 log = logging.getLogger("lunarbeam.dispatcher")
+
+CHECKED_PACKAGES = ("dask", "distributed", "lunarbeam")
+
+
+class VersionMismatch(RuntimeError):
+    """The scheduler or a worker runs another dask, distributed or LunarBeam version."""
+
+
+def version_mismatches(versions: dict[str, Any]) -> list[str]:
+    """What differs from this process in ``Client.get_versions(packages=["lunarbeam"])``: one
+    line per scheduler or worker and package. Client, scheduler and workers must run the same
+    dask/distributed (the protocol) and LunarBeam (the task code and the cache keys)."""
+    mine = versions["client"]["packages"]
+    others = {"scheduler": versions["scheduler"], **versions.get("workers", {})}
+    problems = []
+    for where, info in others.items():
+        packages = info.get("packages", {}) if isinstance(info, dict) else {}
+        for name in CHECKED_PACKAGES:
+            if packages.get(name) != mine.get(name):
+                problems.append(
+                    f"{where} runs {name} {packages.get(name)}, this process {mine.get(name)}"
+                )
+    return problems
 
 
 def database_namespace(database_url: str) -> str:
@@ -83,8 +106,11 @@ class _Events:
             if msg.get("event") == "progress":
                 self.fraction[key] = float(msg.get("fraction", 0.0))
 
-    def snapshot(self) -> tuple[set[str], dict[str, float]]:
+    def snapshot(self, keep: set[str]) -> tuple[set[str], dict[str, float]]:
+        """The events of the ``keep`` keys; those of other keys are dropped."""
         with self.lock:
+            self.started &= keep
+            self.fraction = {k: v for k, v in self.fraction.items() if k in keep}
             return set(self.started), dict(self.fraction)
 
 
@@ -114,6 +140,7 @@ class Dispatcher:
         live_ids = {s.id for s in live}
         for sid in [sid for sid in self.scenarios if sid not in live_ids]:
             self._forget(sid)
+            self.generations.pop(sid, None)
         if leader:
             for sid in [sid for sid, d in self.scenarios.items() if d.future.done()]:
                 self._settle(sid)
@@ -135,6 +162,9 @@ class Dispatcher:
         scheduler_id = self.client.scheduler_info(n_workers=0).get("id")
         if scheduler_id == self.scheduler_id:
             return
+        problems = version_mismatches(self.client.get_versions(packages=["lunarbeam"]))
+        if problems:
+            raise VersionMismatch("; ".join(problems))
         if self.scheduler_id is not None:
             log.warning("new scheduler %s: re-dispatching every live scenario", scheduler_id)
         self.scheduler_id = scheduler_id
@@ -248,7 +278,8 @@ class Dispatcher:
             self.scenarios[scenario.id] = _Dispatched(key, future, plan.waits_for, generation)
 
     def _write_progress(self) -> None:
-        started, fraction = self.events.snapshot()
+        tracked = set(self.batches) | {d.key for d in self.scenarios.values()}
+        started, fraction = self.events.snapshot(tracked)
         updates = []
         for sid, d in self.scenarios.items():
             if d.key not in started and not any(k in started for k in d.batch_keys):

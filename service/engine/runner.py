@@ -88,6 +88,8 @@ class Engine:
                 log.warning("database unavailable; dispatching resumes when it is back: %s", exc)
             except OSError as exc:
                 log.warning("scheduler unreachable; dispatching resumes when it is back: %s", exc)
+            except Exception:  # keep dispatching whatever one cycle met; it is logged
+                log.exception("dispatcher cycle failed; retrying")
             with self.cycled:
                 self.cycles += 1
                 self.cycled.notify_all()

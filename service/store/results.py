@@ -59,7 +59,7 @@ class ResultStore:
         now = now_utc()
         rows = []
         for key, eph in entries.items():
-            data, _ = blobs.encode(eph.states.astype(np.float64))
+            data, _ = blobs.encode(eph.states.astype(np.float64), level=0)
             rows.append(
                 {
                     "key": key,

@@ -23,7 +23,14 @@ from service.store.db import now_utc
 from service.store.errors import IdempotencyConflict, ScenarioNotFound
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario
 
-__all__ = ["ACTIVE", "LiveScenario", "NewScenario", "ProgressUpdate", "ScenarioPage", "ScenarioStore"]
+__all__ = [
+    "ACTIVE",
+    "LiveScenario",
+    "NewScenario",
+    "ProgressUpdate",
+    "ScenarioPage",
+    "ScenarioStore",
+]
 
 ACTIVE = ("queued", "running")
 
@@ -92,9 +99,9 @@ class ScenarioStore:
         self, new: NewScenario, *, owner: str | None, idempotency: tuple[str, str] | None = None
     ) -> tuple[Scenario, bool]:
         """Store a queued scenario; returns (scenario, created). The dispatcher turns it into
-        Dask tasks. With ``idempotency = (key, body_sha256)`` a repeat of the same request returns the scenario
-        it created (created False); the same key with another body raises
-        :class:`IdempotencyConflict`.
+        Dask tasks. With ``idempotency = (key, body_sha256)`` a repeat of the same request
+        returns the scenario it created (created False); the same key with another body
+        raises :class:`IdempotencyConflict`.
         """
         try:
             with self.db.write() as s:
