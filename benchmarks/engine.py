@@ -45,15 +45,19 @@ from tests.service.processes import (
 ADMIN = "postgresql://postgres@127.0.0.1:5432/test"
 
 
-def _served(base: str, body: dict, timeout: float = 1800.0) -> float:
-    """Seconds from POST to succeeded."""
+def _served(base: str, body: dict, timeout: float = 1800.0, poll_s: float = 0.05) -> float:
+    """Seconds from POST to succeeded, polled every ``poll_s`` (the polling's own cost on
+    the two cores is part of what is measured: keep it to what a client would do)."""
     t0 = time.perf_counter()
     sid = httpx.post(f"{base}/v1/scenarios", json=body).json()["id"]
     url = f"{base}/v1/scenarios/{sid}"
-    done = ("succeeded", "failed", "cancelled")
-    wait_for(lambda: httpx.get(url).json()["status"] in done, timeout, "the scenario")
+    deadline = time.monotonic() + timeout
+    while (status := httpx.get(url).json()["status"]) in ("queued", "running"):
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"scenario {sid} still {status} after {timeout} s")
+        time.sleep(poll_s)
     elapsed = time.perf_counter() - t0
-    assert httpx.get(url).json()["status"] == "succeeded"
+    assert status == "succeeded", status
     return elapsed
 
 
@@ -82,7 +86,7 @@ def overhead(samples: int, rounds: int) -> None:
                 run_scenario(resolve_body(body))
                 local.append(time.perf_counter() - t0)
                 body["overrides"]["satellites"] = {"constellation": {"argp_deg": 1e-9 * (k + 1)}}
-                served.append(_served(base, body))  # another argp: propagated, not cached
+                served.append(_served(base, body, poll_s=0.5))  # another argp: not cached
         stamps = [
             (float(line.split()[0]), e, key)
             for line, (e, key, _) in zip(
