@@ -138,6 +138,8 @@ class Dispatcher:
         leader = self.leadership.check()
         live = self.store.scenarios.live()
         live_ids = {s.id for s in live}
+        # New ones are those of this read: one settled below may still read as live here.
+        new = [s for s in live if s.id not in self.scenarios]
         for sid in [sid for sid in self.scenarios if sid not in live_ids]:
             self._forget(sid)
             self.generations.pop(sid, None)
@@ -145,7 +147,7 @@ class Dispatcher:
             for sid in [sid for sid, d in self.scenarios.items() if d.future.done()]:
                 self._settle(sid)
         self._release_unneeded(cancel=leader)
-        self._dispatch([s for s in live if s.id not in self.scenarios])
+        self._dispatch(new)
         if leader:
             self._write_progress()
 
