@@ -88,7 +88,7 @@ def _database(backend: str, tmp_path: Path, request: pytest.FixtureRequest) -> s
         url = f"sqlite:///{tmp_path / 'engine.db'}"
         upgrade(url)
         return url
-    return request.getfixturevalue("database_url_postgresql")
+    return request.getfixturevalue("empty_postgres_url")
 
 
 def _submit(url: str, body: dict) -> str:
@@ -103,21 +103,6 @@ def _long_body(satellites: int = 4, samples: int = 2880, degree: int = 40) -> di
     body = small_scenario(satellites=satellites, samples=samples)
     body["overrides"]["force_model"]["gravity"] = {"degree": degree, "order": degree}
     return body
-
-
-@pytest.fixture
-def database_url_postgresql(postgres_url: str) -> str:
-    """The session's PostgreSQL database, emptied (as the ``database_url`` fixture does)."""
-    from sqlalchemy import text
-
-    from service.store.tables import Base
-
-    store = Store(Settings(database_url=postgres_url))
-    with store.db.engine.begin() as conn:
-        names = ", ".join(t.name for t in Base.metadata.sorted_tables)
-        conn.execute(text(f"TRUNCATE {names} RESTART IDENTITY CASCADE"))
-    store.close()
-    return postgres_url
 
 
 @pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
@@ -166,8 +151,8 @@ def test_worker_killed_mid_propagation_loses_nothing(backend, tmp_path, request)
     assert_no_orphans()
 
 
-def test_scheduler_killed_and_restarted_mid_run(database_url_postgresql, tmp_path):
-    url = database_url_postgresql
+def test_scheduler_killed_and_restarted_mid_run(empty_postgres_url, tmp_path):
+    url = empty_postgres_url
     trace = tmp_path / "tasks.trace"
     body = _long_body(satellites=4, samples=6000, degree=40)
     sid = _submit(url, body)
@@ -229,8 +214,8 @@ def test_serve_killed_leaves_no_process_and_a_restart_finishes(tmp_path):
     assert_no_orphans()
 
 
-def test_leading_dispatcher_killed_the_other_takes_over(database_url_postgresql, tmp_path):
-    url = database_url_postgresql
+def test_leading_dispatcher_killed_the_other_takes_over(empty_postgres_url, tmp_path):
+    url = empty_postgres_url
     trace = tmp_path / "tasks.trace"
     body = _long_body(satellites=2, samples=8000, degree=50)
     port = free_port()
@@ -260,8 +245,8 @@ def test_leading_dispatcher_killed_the_other_takes_over(database_url_postgresql,
     assert_no_orphans()
 
 
-def test_two_workers_share_one_scenario_on_an_external_scheduler(database_url_postgresql, tmp_path):
-    url = database_url_postgresql
+def test_two_workers_share_one_scenario_on_an_external_scheduler(empty_postgres_url, tmp_path):
+    url = empty_postgres_url
     trace = tmp_path / "tasks.trace"
     body = _long_body(satellites=8, samples=2880, degree=40)
     sid = _submit(url, body)
@@ -318,12 +303,10 @@ def test_poison_pill_batch_fails_its_scenario_and_spares_the_others(tmp_path):
     assert_no_orphans()
 
 
-def test_worker_killed_during_the_result_write_leaves_nothing_partial(
-    database_url_postgresql, tmp_path
-):
+def test_worker_killed_during_the_result_write_leaves_nothing_partial(empty_postgres_url, tmp_path):
     """The result transaction is caught mid-way: a lock held on ``results`` makes the worker's
     INSERT wait after its time-series chunks went in; SIGKILL then, and nothing is stored."""
-    url = database_url_postgresql
+    url = empty_postgres_url
     trace = tmp_path / "tasks.trace"
     body = small_scenario(satellites=4, samples=600)
     sid = _submit(url, body)
