@@ -125,6 +125,12 @@ def main() -> None:
     parser.add_argument("--drain-seconds", type=float, default=600.0)
     parser.add_argument("--verify", type=int, default=10, help="summaries checked in-process")
     parser.add_argument("--engine", choices=["external", "embedded"], default="external")
+    parser.add_argument(
+        "--dispatcher",
+        choices=["inside", "separate"],
+        default="inside",
+        help="external engine: the dispatcher in `serve`, or a `lunarbeam dispatch` of its own",
+    )
     args = parser.parse_args()
 
     name = f"lunarbeam_load_{uuid.uuid4().hex[:8]}"
@@ -142,6 +148,7 @@ def main() -> None:
         LUNARBEAM_WORKER_THREADS="1",
         LUNARBEAM_BATCH_SATELLITES="4",
         LUNARBEAM_SUBMISSIONS_PER_MINUTE="100000",
+        LUNARBEAM_DISPATCH_INTERVAL_S="0.5",
         DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0",
     )
     engine = []
@@ -151,8 +158,12 @@ def main() -> None:
         env["LUNARBEAM_EMBEDDED_WORKERS"] = "0"
         engine = [start_scheduler(scheduler_port, env), start(["worker"], env)]
         engine.append(start(["worker"], env))
+        if args.dispatcher == "separate":  # `serve` answers HTTP only
+            engine.append(start(["dispatch"], env))
+            env = {**env, "LUNARBEAM_CLUSTER": ""}
     server = start(["serve", "--port", str(port)], env)
-    print(f"engine: {args.engine} (two workers of one thread), PostgreSQL")
+    where = "" if args.engine == "embedded" else f", dispatcher {args.dispatcher}"
+    print(f"engine: {args.engine} (two workers of one thread{where}), PostgreSQL")
     try:
         wait_until_serving(base)
         started = time.monotonic()
