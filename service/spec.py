@@ -129,7 +129,11 @@ class Satellites(_Model):
         if texts is not None:
             from workers.astro.oem import objects  # plain parsing, no compiled code
 
-            objects(texts)  # raises OemError (a ValueError) naming the line or keyword
+            found = objects(texts)  # raises OemError (a ValueError) naming the line or keyword
+            if len(found) > MAX_SATELLITES:
+                raise ValueError(
+                    f"{len(found)} OEM objects: at most {MAX_SATELLITES} satellites per scenario"
+                )
         return texts
 
     @model_validator(mode="after")

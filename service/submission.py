@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import logging
-import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from pydantic import ValidationError
@@ -13,13 +14,12 @@ from service.api.schemas import PresetRequest
 from service.presets import PRESETS
 from service.settings import Settings
 from service.spec import ScenarioSpec, merge_patch
-from service.store import ANONYMOUS, NewScenario, Principal, Store
-from service.store.db import now_utc
+from service.store import ANONYMOUS, NewScenario, Principal, Quota, QuotaExceeded, Store
 from service.store.tables import Scenario
 from workers.astro.data import data_manifest
 from workers.satellites import SOFTWARE_VERSION, propagation_keys
 
-__all__ = ["resolve_body", "submit"]
+__all__ = ["quota_of", "quota_problems", "resolve_body", "submit"]
 
 log = logging.getLogger("lunarbeam.api")
 
@@ -76,28 +76,22 @@ def check_limits(spec: ScenarioSpec, settings: Settings) -> None:
         )
 
 
-def check_rate(store: Store, settings: Settings, principal: Principal) -> None:
-    """Per-key limits: active scenarios and submissions per minute (429 with Retry-After)."""
+def quota_of(settings: Settings, principal: Principal) -> Quota | None:
+    """The key's limits (none when auth is off), checked by the store as it inserts."""
     if principal.key_id is None:
-        return
-    active, recent, oldest = store.scenarios.usage(principal.key_id, 60.0)
-    if active >= settings.max_active_scenarios_per_key:
+        return None
+    return Quota(settings.max_active_scenarios_per_key, settings.submissions_per_minute)
+
+
+@contextmanager
+def quota_problems() -> Iterator[None]:
+    """A :class:`QuotaExceeded` from the store as 429 problem+json with ``Retry-After``."""
+    try:
+        yield
+    except QuotaExceeded as exc:
         raise ProblemError(
-            429,
-            "Too many active scenarios",
-            f"this key has {active} queued or running scenarios, the limit is "
-            f"{settings.max_active_scenarios_per_key}; wait for one to finish",
-            headers={"Retry-After": "30"},
-        )
-    if recent >= settings.submissions_per_minute:
-        wait = 60.0 - (now_utc() - oldest).total_seconds() if oldest else 60.0
-        raise ProblemError(
-            429,
-            "Too many submissions",
-            f"this key submitted {recent} scenarios in the last minute, the "
-            f"limit is {settings.submissions_per_minute}",
-            headers={"Retry-After": str(max(1, math.ceil(wait)))},
-        )
+            429, exc.title, str(exc), headers={"Retry-After": str(exc.retry_after_s)}
+        ) from None
 
 
 def new_scenario(spec: ScenarioSpec) -> NewScenario:
@@ -124,10 +118,13 @@ def submit(
         existing = store.scenarios.find_idempotent(principal.key_id, *idempotency)
         if existing is not None:
             return existing, False
-    check_rate(store, settings, principal)
-    scenario, created = store.scenarios.create(
-        new_scenario(spec), owner=principal.key_id, idempotency=idempotency
-    )
+    with quota_problems():
+        scenario, created = store.scenarios.create(
+            new_scenario(spec),
+            owner=principal.key_id,
+            idempotency=idempotency,
+            quota=quota_of(settings, principal),
+        )
     if created:
         log.info(
             "scenario submitted",

@@ -16,7 +16,13 @@ from service.api.errors import ProblemError
 from service.settings import Settings
 from service.spec import merge_patch
 from service.store import Principal, Store
-from service.submission import check_limits, check_rate, new_scenario, resolve_body
+from service.submission import (
+    check_limits,
+    new_scenario,
+    quota_of,
+    quota_problems,
+    resolve_body,
+)
 
 __all__ = ["MAX_POINTS", "create_sweep", "metrics_row", "point_bodies", "submit_points"]
 
@@ -93,13 +99,15 @@ def submit_points(
         except ProblemError as exc:
             raise ProblemError(exc.status, exc.title, f"point {k} {values}: {exc.detail}") from None
         specs.append(spec)
-    check_rate(store, settings, principal)
-    made = [
-        sc.id
-        for sc in store.scenarios.create_many(
-            [new_scenario(spec) for spec in specs], owner=principal.key_id
-        )
-    ]
+    with quota_problems():  # every point counts against the key's limits
+        made = [
+            sc.id
+            for sc in store.scenarios.create_many(
+                [new_scenario(spec) for spec in specs],
+                owner=principal.key_id,
+                quota=quota_of(settings, principal),
+            )
+        ]
     return store.sweeps.create(
         name=name,
         base=base,

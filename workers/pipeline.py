@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from datetime import timedelta
 
 import numpy as np
 
@@ -78,17 +79,58 @@ def integrator_of(spec: ScenarioSpec, threads: int = 2) -> IntegratorSettings:
     return IntegratorSettings(max_step_s=spec.force_model.integrator.max_step_s, threads=threads)
 
 
-def oem_batch(spec: ScenarioSpec, indices: list[int]) -> Ephemeris:
+def oem_batch(
+    spec: ScenarioSpec, indices: list[int], progress: ProgressCallback | None = None
+) -> Ephemeris:
     """Uploaded OEM satellites at 0-based ``indices``, interpolated onto the grid (no
-    propagation)."""
+    propagation); ``progress`` as for a propagation."""
     from workers.astro.oem import objects, states_on_grid
 
     grid = grid_of(spec)
     found = objects(spec.satellites.oem)
-    states = np.stack([states_on_grid(found[i][1], grid.t_tdb_s, found[i][0]) for i in indices])
+
+    def part(j: int) -> ProgressCallback | None:
+        if progress is None:
+            return None
+        return lambda fraction: progress((j + fraction) / len(indices))
+
+    states = np.stack(
+        [
+            states_on_grid(found[i][1], grid.t_tdb_s, found[i][0], progress=part(j))
+            for j, i in enumerate(indices)
+        ]
+    )
     return Ephemeris(
         grid.t_tdb_s, states[:, :, :3], states[:, :, 3:], np.full(len(indices), -1, dtype=np.int64)
     )
+
+
+# Bounds of a state that can belong to a lunar orbiter (km, km/s): inside the Moon (below the
+# mean radius less the deepest basin, about 9 km) or faster than ten times the escape speed at
+# the surface is an input or integration error, never an orbit.
+INSIDE_MOON_KM = R_MOON_MEAN_KM - 10.0
+ABSURD_RADIUS_KM = 1.0e6
+ABSURD_SPEED_KM_S = 25.0
+
+
+def check_states(spec: ScenarioSpec, indices: list[int], eph: Ephemeris) -> None:
+    """Refuse an ephemeris with a non-finite state, a satellite inside the Moon, or an absurd
+    radius or speed, before impact (``ValueError`` naming the satellite and the sample)."""
+    radius = np.linalg.norm(eph.r_km, axis=2)
+    speed = np.linalg.norm(eph.v_km_s, axis=2)
+    finite = np.isfinite(eph.r_km).all(axis=2) & np.isfinite(eph.v_km_s).all(axis=2)
+    tests = (
+        (~finite, "a non-finite state"),
+        (finite & (radius < INSIDE_MOON_KM), "a position inside the Moon"),
+        (finite & (radius > ABSURD_RADIUS_KM), f"a radius over {ABSURD_RADIUS_KM:g} km"),
+        (finite & (speed > ABSURD_SPEED_KM_S), f"a speed over {ABSURD_SPEED_KM_S:g} km/s"),
+    )
+    for bad, what in tests:
+        bad &= eph.valid
+        if bad.any():
+            j, n = np.unravel_index(np.argmax(bad), bad.shape)
+            when = (spec.epoch + timedelta(seconds=float(n) * spec.step_s)).isoformat()
+            raise ValueError(f"satellite {indices[j] + 1} has {what} at sample {n} ({when})")
 
 
 def propagate_batch(
@@ -98,9 +140,17 @@ def propagate_batch(
     progress: ProgressCallback | None = None,
 ) -> Ephemeris:
     """Propagate the satellites at 0-based ``indices`` of the spec (uploaded OEM satellites
-    are interpolated instead)."""
+    are interpolated instead); :func:`check_states` holds for the result."""
+    eph = _ephemeris_of(spec, indices, threads, progress)
+    check_states(spec, indices, eph)
+    return eph
+
+
+def _ephemeris_of(
+    spec: ScenarioSpec, indices: list[int], threads: int, progress: ProgressCallback | None
+) -> Ephemeris:
     if spec.satellites.oem is not None:
-        return oem_batch(spec, indices)
+        return oem_batch(spec, indices, progress)
     if spec.satellites.initialisation == "mean_rate":
         from dataclasses import replace
 

@@ -7,6 +7,7 @@ from service.store.database import Database
 from service.store.errors import (
     EphemerisUnavailable,
     IdempotencyConflict,
+    QuotaExceeded,
     ResultsNotReady,
     ScenarioNotFound,
     StoreError,
@@ -17,6 +18,7 @@ from service.store.scenarios import (
     LiveScenario,
     NewScenario,
     ProgressUpdate,
+    Quota,
     ScenarioPage,
     ScenarioStore,
 )
@@ -33,6 +35,8 @@ __all__ = [
     "NewScenario",
     "Principal",
     "ProgressUpdate",
+    "Quota",
+    "QuotaExceeded",
     "ResultStore",
     "ResultsNotReady",
     "ScenarioNotFound",

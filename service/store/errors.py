@@ -5,6 +5,7 @@ from __future__ import annotations
 __all__ = [
     "EphemerisUnavailable",
     "IdempotencyConflict",
+    "QuotaExceeded",
     "ResultsNotReady",
     "ScenarioNotFound",
     "StoreError",
@@ -44,3 +45,14 @@ class IdempotencyConflict(StoreError):
 
     def __init__(self, key: str) -> None:
         super().__init__(f"Idempotency-Key {key!r} was already used with a different request body")
+
+
+class QuotaExceeded(StoreError):
+    """A key's active scenarios or submissions per minute would pass its limit."""
+
+    status = 429
+
+    def __init__(self, title: str, detail: str, retry_after_s: int) -> None:
+        super().__init__(detail)
+        self.title = title
+        self.retry_after_s = retry_after_s

@@ -9,18 +9,19 @@ reported as not found, so nothing leaks about its existence.
 from __future__ import annotations
 
 import base64
+import math
 import uuid
 from dataclasses import dataclass
 from datetime import datetime, timedelta
 from typing import Any
 
-from sqlalchemy import Select, delete, func, select, tuple_, update
+from sqlalchemy import Select, delete, func, select, text, tuple_, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service.store.database import Database
 from service.store.db import now_utc
-from service.store.errors import IdempotencyConflict, ScenarioNotFound
+from service.store.errors import IdempotencyConflict, QuotaExceeded, ScenarioNotFound
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario
 
 __all__ = [
@@ -28,6 +29,7 @@ __all__ = [
     "LiveScenario",
     "NewScenario",
     "ProgressUpdate",
+    "Quota",
     "ScenarioPage",
     "ScenarioStore",
 ]
@@ -39,6 +41,15 @@ ACTIVE = ("queued", "running")
 class ScenarioPage:
     data: list[Scenario]
     next_cursor: str | None
+
+
+@dataclass(frozen=True)
+class Quota:
+    """Per-key limits, checked in the transaction that inserts (so concurrent requests of one
+    key cannot both pass): queued + running scenarios, and scenarios created per minute."""
+
+    max_active: int
+    per_minute: int
 
 
 @dataclass(frozen=True)
@@ -96,7 +107,12 @@ class ScenarioStore:
         self.db = db
 
     def create(
-        self, new: NewScenario, *, owner: str | None, idempotency: tuple[str, str] | None = None
+        self,
+        new: NewScenario,
+        *,
+        owner: str | None,
+        idempotency: tuple[str, str] | None = None,
+        quota: Quota | None = None,
     ) -> tuple[Scenario, bool]:
         """Store a queued scenario; returns (scenario, created). The dispatcher turns it into
         Dask tasks. With ``idempotency = (key, body_sha256)`` a repeat of the same request
@@ -109,6 +125,7 @@ class ScenarioStore:
                     existing = self._idempotent(s, owner, *idempotency)
                     if existing is not None:
                         return existing, False
+                self._within_quota(s, owner, quota, 1)
                 scenario = self._insert(s, new, owner)
                 if idempotency is not None:
                     s.add(
@@ -130,10 +147,49 @@ class ScenarioStore:
                 raise
             return existing, False
 
-    def create_many(self, news: list[NewScenario], *, owner: str | None) -> list[Scenario]:
-        """Store several scenarios in one transaction (a sweep's points)."""
+    def create_many(
+        self, news: list[NewScenario], *, owner: str | None, quota: Quota | None = None
+    ) -> list[Scenario]:
+        """Store several scenarios in one transaction (a sweep's points); each counts against
+        the ``quota``."""
         with self.db.write() as s:
+            self._within_quota(s, owner, quota, len(news))
             return [self._insert(s, new, owner) for new in news]
+
+    def _within_quota(self, s: Session, owner: str | None, quota: Quota | None, n: int) -> None:
+        """Raise :class:`QuotaExceeded` unless ``n`` more scenarios fit the owner's quota. On
+        PostgreSQL a transaction-scoped advisory lock per owner serialises the check and the
+        insert of concurrent requests; SQLite's write transaction already does."""
+        if owner is None or quota is None:
+            return
+        if self.db.is_postgres:
+            s.execute(text("SELECT pg_advisory_xact_lock(hashtext(:owner))"), {"owner": owner})
+        since = now_utc() - timedelta(seconds=60.0)
+        active = s.scalar(
+            select(func.count())
+            .select_from(Scenario)
+            .where(Scenario.owner == owner, Scenario.status.in_(ACTIVE))
+        )
+        recent, oldest = s.execute(
+            select(func.count(), func.min(Scenario.created_at)).where(
+                Scenario.owner == owner, Scenario.created_at >= since
+            )
+        ).one()
+        if active + n > quota.max_active:
+            raise QuotaExceeded(
+                "Too many active scenarios",
+                f"this key has {active} queued or running scenarios and asks for {n} more; "
+                f"the limit is {quota.max_active}: wait for some to finish",
+                30,
+            )
+        if recent + n > quota.per_minute:
+            wait = 60.0 - (now_utc() - oldest).total_seconds() if oldest else 60.0
+            raise QuotaExceeded(
+                "Too many submissions",
+                f"this key submitted {recent} scenarios in the last minute and asks for {n} "
+                f"more; the limit is {quota.per_minute} a minute",
+                max(1, math.ceil(wait)),
+            )
 
     def find_idempotent(self, owner: str | None, key: str, body_sha256: str) -> Scenario | None:
         """The scenario an earlier request with this Idempotency-Key created, if any."""
@@ -291,9 +347,8 @@ class ScenarioStore:
                 select(func.count()).select_from(Scenario).where(Scenario.status == "queued")
             )
             rows = s.execute(
-                select(Scenario.started_at, Scenario.finished_at).where(
-                    Scenario.status == "succeeded", Scenario.started_at.is_not(None)
-                )
+                select(Scenario.started_at, Scenario.finished_at)
+                .where(Scenario.status == "succeeded", Scenario.started_at.is_not(None))
                 .order_by(Scenario.finished_at.desc())
                 .limit(1000)
             ).all()
@@ -305,20 +360,3 @@ class ScenarioStore:
         with self.db.read() as s:
             rows = s.scalars(select(Scenario.satellite_keys).where(Scenario.status.in_(ACTIVE)))
             return {k for keys in rows for k in keys}
-
-    def usage(self, owner: str, window_s: float) -> tuple[int, int, datetime | None]:
-        """For rate limits: (active scenarios, scenarios created in the last ``window_s``,
-        creation time of the oldest of those)."""
-        since = now_utc() - timedelta(seconds=window_s)
-        with self.db.read() as s:
-            active = s.scalar(
-                select(func.count())
-                .select_from(Scenario)
-                .where(Scenario.owner == owner, Scenario.status.in_(ACTIVE))
-            )
-            recent, oldest = s.execute(
-                select(func.count(), func.min(Scenario.created_at)).where(
-                    Scenario.owner == owner, Scenario.created_at >= since
-                )
-            ).one()
-        return int(active or 0), int(recent or 0), oldest

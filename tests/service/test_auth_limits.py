@@ -162,3 +162,55 @@ def test_another_key_cannot_see_a_sweep(secured):
         )
     assert client.get(f"/v1/sweeps/{sweep}", headers=_auth(keys["alice"])).status_code == 200
     assert client.get(f"/v1/sweeps/{sweep}", headers=_auth(keys["admin"])).status_code == 200
+
+
+def _limited(client, settings, **limits) -> None:
+    from service.settings import get_settings
+
+    client.app.dependency_overrides[get_settings] = lambda: settings.model_copy(update=limits)
+
+
+def test_every_point_of_a_sweep_counts_against_the_active_limit(secured):
+    client, settings, keys = secured
+    _limited(client, settings, max_active_scenarios_per_key=5)
+    alice = _auth(keys["alice"])
+    grid = {"link.transmit_power_w": [100.0 * k for k in range(1, 7)]}  # six points
+    body = {"name": "too many", "base": small_scenario(), "grid": grid}
+    r = client.post("/v1/sweeps", json=body, headers=alice)
+    assert r.status_code == 429 and "asks for 6 more" in r.json()["detail"]
+    assert r.headers["retry-after"] == "30"
+    assert client.get("/v1/scenarios", headers=alice).json()["data"] == []  # nothing stored
+    body["grid"] = {"link.transmit_power_w": [100.0, 200.0, 300.0]}
+    assert client.post("/v1/sweeps", json=body, headers=alice).status_code == 202
+    assert client.post("/v1/sweeps", json=body, headers=alice).status_code == 429  # 3 + 3 > 5
+
+
+def test_every_point_of_a_sweep_counts_against_the_rate(secured):
+    client, settings, keys = secured
+    _limited(client, settings, submissions_per_minute=4)
+    alice = _auth(keys["alice"])
+    grid = {"link.transmit_power_w": [100.0, 200.0, 300.0]}
+    body = {"name": "rate", "base": small_scenario(), "grid": grid}
+    assert client.post("/v1/sweeps", json=body, headers=alice).status_code == 202
+    r = client.post("/v1/sweeps", json=body, headers=alice)
+    assert r.status_code == 429 and r.json()["title"] == "Too many submissions"
+
+
+def test_concurrent_posts_cannot_pass_the_active_limit_together(secured):
+    from concurrent.futures import ThreadPoolExecutor
+
+    client, settings, keys = secured
+    _limited(client, settings, max_active_scenarios_per_key=20)
+    alice = _auth(keys["alice"])
+    with ThreadPoolExecutor(max_workers=16) as pool:
+        codes = list(
+            pool.map(
+                lambda _: (
+                    client.post("/v1/scenarios", json=small_scenario(), headers=alice).status_code
+                ),
+                range(50),
+            )
+        )
+    assert codes.count(202) == 20 and codes.count(429) == 30
+    listed = client.get("/v1/scenarios", params={"limit": 100}, headers=alice).json()["data"]
+    assert len(listed) == 20

@@ -4,14 +4,19 @@ Supported: ``CENTER_NAME = MOON``; ``REF_FRAME`` ICRF (Moon-centred ICRF axes = 
 MOON_PA or MOON_ME (rotated to MOON_ICRF: r = R r_b, v = R v_b + Ṙ r_b, Ṙ by a ±1 s central
 difference of R); ``TIME_SYSTEM`` UTC or TDB; ``INTERPOLATION`` LAGRANGE (degree d: the d + 1
 nearest records, positions and velocities separately) or HERMITE (degree d: the (d + 1)/2
-nearest records with their velocities). Every refusal names the line or the keyword.
+nearest records with their velocities), of degree 1 to 15 (CCSDS practice; beyond, the
+polynomial rings). Epochs carry no zone: the time scale is TIME_SYSTEM's (a trailing Z is
+read as that scale's designator, an offset such as +05:00 is refused). A file holds at most
+``MAX_RECORDS`` state lines. Every refusal names the line or the keyword.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime, timedelta
+from functools import lru_cache
 
 import numpy as np
 
@@ -20,6 +25,9 @@ from workers.astro.time import tdb_s_from_utc
 __all__ = ["OemError", "OemSegment", "objects", "parse_oem", "states_on_grid"]
 
 _J2000_TDB = datetime(2000, 1, 1, 12, 0, 0)
+MAX_DEGREE = 15
+MAX_RECORDS = 400_000
+PROGRESS_EVERY = 2048
 # Frame names of workers.astro.frames.Frame (kept as strings: parsing needs no compiled code).
 _FRAMES = {"ICRF": "MOON_ICRF", "MOON_PA": "MOON_PA", "MOON_ME": "MOON_ME"}
 _REQUIRED = (
@@ -62,6 +70,11 @@ def _epoch(text: str, system: str, where: str) -> float:
             value = datetime.fromisoformat(text)
     except ValueError:
         raise OemError(f"{where}: {text!r} is not an epoch (YYYY-MM-DDThh:mm:ss.s)") from None
+    if value.tzinfo is not None:
+        raise OemError(
+            f"{where}: epoch {text!r} carries a zone offset; OEM epochs are in TIME_SYSTEM "
+            f"({system}) without one"
+        )
     if system == "TDB":
         return (value - _J2000_TDB) / timedelta(seconds=1)
     return tdb_s_from_utc(value.replace(tzinfo=UTC))
@@ -73,6 +86,7 @@ def parse_oem(text: str, label: str = "OEM") -> list[OemSegment]:
     if not lines or not lines[0].strip().startswith("CCSDS_OEM_VERS"):
         raise OemError(f"{label} line 1: expected CCSDS_OEM_VERS = 2.0")
     segments: list[OemSegment] = []
+    records = 0
     k = 1
     while k < len(lines):
         line = lines[k].strip()
@@ -124,6 +138,11 @@ def parse_oem(text: str, label: str = "OEM") -> list[OemSegment]:
             raise OemError(
                 f"{label} segment at line {start_line}: INTERPOLATION_DEGREE must be an integer"
             ) from None
+        if not 1 <= degree <= MAX_DEGREE:
+            raise OemError(
+                f"{label} segment at line {start_line}: INTERPOLATION_DEGREE must be within "
+                f"[1, {MAX_DEGREE}], got {degree}"
+            )
         k += 1
         epochs, states = [], []
         while k < len(lines) and lines[k].strip() not in ("META_START", "COVARIANCE_START"):
@@ -134,6 +153,11 @@ def parse_oem(text: str, label: str = "OEM") -> list[OemSegment]:
                     raise OemError(
                         f"{label} line {k + 1}: a state line has an epoch and 6 (or "
                         f"9) numbers, got {len(parts)} fields"
+                    )
+                records += 1
+                if records > MAX_RECORDS:
+                    raise OemError(
+                        f"{label} line {k + 1}: more than {MAX_RECORDS} state lines in one file"
                     )
                 epochs.append(_epoch(parts[0], system, f"{label} line {k + 1}"))
                 try:
@@ -219,14 +243,22 @@ def _interpolate(seg: OemSegment, t: float) -> np.ndarray:
 
 
 def states_on_grid(
-    segments: list[OemSegment], t_tdb_s: np.ndarray, object_id: str, label: str = "OEM"
+    segments: list[OemSegment],
+    t_tdb_s: np.ndarray,
+    object_id: str,
+    label: str = "OEM",
+    progress: Callable[[float], None] | None = None,
 ) -> np.ndarray:
-    """(N, 6) MOON_ICRF states of one object at every grid instant (km, km/s)."""
+    """(N, 6) MOON_ICRF states of one object at every grid instant (km, km/s).
+    ``progress(fraction)`` is called every ``PROGRESS_EVERY`` instants; it may raise to stop
+    (a cancellation or a timeout), as the propagator's does."""
     from workers.astro.frames import Frame, rotation_to_icrf
 
     mine = [s for s in segments if s.object_id == object_id]
     out = np.empty((t_tdb_s.size, 6))
     for n, t in enumerate(t_tdb_s):
+        if progress is not None and n % PROGRESS_EVERY == 0:
+            progress(n / t_tdb_s.size)
         seg = next((s for s in mine if s.start_tdb_s - 1e-6 <= t <= s.stop_tdb_s + 1e-6), None)
         if seg is None:
             raise OemError(
@@ -256,7 +288,14 @@ def states_on_grid(
 
 
 def objects(texts: list[str]) -> list[tuple[str, list[OemSegment]]]:
-    """(OBJECT_ID, its segments) in order of first appearance over the files."""
+    """(OBJECT_ID, its segments) in order of first appearance over the files. The last few
+    parses are remembered (validation, the satellite count and the cache keys of one request
+    all ask for the same texts; the result is not to be modified)."""
+    return _objects(tuple(texts))
+
+
+@lru_cache(maxsize=4)
+def _objects(texts: tuple[str, ...]) -> list[tuple[str, list[OemSegment]]]:
     found: dict[str, list[OemSegment]] = {}
     for k, text in enumerate(texts):
         for seg in parse_oem(text, f"satellites.oem[{k}]"):
