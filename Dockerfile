@@ -24,4 +24,6 @@ RUN echo '{"preset": "paper-40-quad", "overrides": {"samples": 2}}' > /tmp/warm.
 
 VOLUME ["/data"]
 EXPOSE 8000
+# On all interfaces `serve` refuses to start with auth off: run with LUNARBEAM_AUTH=required
+# (or LUNARBEAM_ALLOW_OPEN_NETWORK=true where that is meant).
 CMD ["lunarbeam", "serve", "--host", "0.0.0.0", "--port", "8000"]

@@ -81,7 +81,7 @@ paths:
       tags:
       - scenarios
       summary: List Scenarios
-      description: Scenarios, newest first; follow ``next_cursor`` for more.
+      description: Scenarios, newest first, without their specs; follow ``next_cursor`` for more.
       operationId: list_scenarios_v1_scenarios_get
       parameters:
       - name: status
@@ -677,11 +677,15 @@ paths:
       tags:
       - operations
       summary: Metrics
-      description: 'Prometheus text exposition: requests, latency, queue depth, scenario run time.'
+      description: 'Prometheus text exposition: requests, latency, queue depth, scenario run time. When
+
+        keys are required, only an admin key may read it.'
       operationId: metrics_metrics_get
       responses:
         '200':
           description: Successful Response
+        '401':
+          description: 'keys are required: an admin key (Bearer)'
 components:
   schemas:
     AccessPublic:
@@ -1415,7 +1419,7 @@ components:
       properties:
         data:
           items:
-            $ref: '#/components/schemas/ScenarioPublic'
+            $ref: '#/components/schemas/ScenarioSummaryPublic'
           type: array
           title: Data
         next_cursor:
@@ -1479,6 +1483,11 @@ components:
         software_version:
           type: string
           title: Software Version
+        links:
+          additionalProperties:
+            type: string
+          type: object
+          title: Links
         data_files:
           items:
             additionalProperties:
@@ -1492,11 +1501,6 @@ components:
           type: object
           title: Spec
           description: the full resolved scenario
-        links:
-          additionalProperties:
-            type: string
-          type: object
-          title: Links
       type: object
       required:
       - id
@@ -1509,9 +1513,9 @@ components:
       - started_at
       - finished_at
       - software_version
+      - links
       - data_files
       - spec
-      - links
       title: ScenarioPublic
     ScenarioSpec:
       properties:
@@ -1588,6 +1592,77 @@ components:
       - satellites
       title: ScenarioSpec
       description: A full scenario. Every field has a default except the satellites.
+    ScenarioSummaryPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        name:
+          type: string
+          title: Name
+        status:
+          type: string
+          enum:
+          - queued
+          - running
+          - succeeded
+          - failed
+          - cancelled
+          title: Status
+        stage:
+          type: string
+          title: Stage
+        progress:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Progress
+          description: fraction 0…1
+        error:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Error
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        started_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Started At
+        finished_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Finished At
+        software_version:
+          type: string
+          title: Software Version
+        links:
+          additionalProperties:
+            type: string
+          type: object
+          title: Links
+      type: object
+      required:
+      - id
+      - name
+      - status
+      - stage
+      - progress
+      - error
+      - created_at
+      - started_at
+      - finished_at
+      - software_version
+      - links
+      title: ScenarioSummaryPublic
+      description: 'A scenario in a list: its state, without the spec (``GET /v1/scenarios/{id}`` has
+        it).'
     SelectionSpec:
       properties:
         rule:

@@ -14,6 +14,9 @@ if TYPE_CHECKING:
 
 __all__ = ["main"]
 
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+GRACEFUL_SHUTDOWN_S = 10  # open requests get this long after SIGTERM, then the server stops
+
 
 def _progress_bar(label: str):
     state = {"last": -1}
@@ -199,6 +202,13 @@ def cmd_serve(args: argparse.Namespace) -> None:
     from service.engine import Engine
 
     settings = _ready_settings()
+    if args.host not in LOOPBACK and settings.auth == "off" and not settings.allow_open_network:
+        sys.exit(
+            f"lunarbeam: refusing to serve on {args.host} with auth off: anyone who reaches it "
+            "could submit work and read every result. Set LUNARBEAM_AUTH=required (and create "
+            "keys), serve on 127.0.0.1 behind a proxy, or set LUNARBEAM_ALLOW_OPEN_NETWORK=true "
+            "to accept that."
+        )
     # uvicorn re-raises SIGTERM/SIGINT after its graceful shutdown; turn that into SystemExit so
     # the finally below stops the engine (and the embedded cluster's worker processes).
     for sig in (signal.SIGTERM, signal.SIGINT):
@@ -213,6 +223,7 @@ def cmd_serve(args: argparse.Namespace) -> None:
             port=args.port,
             log_level="warning",
             access_log=False,
+            timeout_graceful_shutdown=GRACEFUL_SHUTDOWN_S,
         )
     finally:
         if engine is not None:

@@ -71,6 +71,17 @@ class Settings(BaseSettings):
     max_active_scenarios_per_key: int = Field(20, ge=1, description="queued + running, per key")
     submissions_per_minute: int = Field(120, ge=1, description="per key; 429 beyond")
     task_timeout_s: float = Field(6 * 3600.0, gt=0.0, description="one task's longest run")
+    allow_open_network: bool = Field(
+        False,
+        description="let `serve` listen beyond the loopback interface with auth off (anyone who "
+        "reaches it may submit work and read every result)",
+    )
+    retention_days: float | None = Field(
+        None,
+        gt=0.0,
+        description="delete finished scenarios (and ephemerides no scenario has used) older than "
+        "this; off by default",
+    )
     log_level: str = "INFO"
 
     @field_validator("database_url")

@@ -34,13 +34,12 @@ class _Model(BaseModel):
 def _aware_utc(value: datetime) -> datetime:
     if value.tzinfo is None:
         raise ValueError("must carry a time zone; write UTC with a trailing Z")
-    value = value.astimezone(UTC)
-    if not EPHEMERIS_FIRST <= value <= EPHEMERIS_LAST:
+    if not EPHEMERIS_FIRST <= value <= EPHEMERIS_LAST:  # compared across zones, no overflow
         raise ValueError(
             f"must be within [{EPHEMERIS_FIRST:%Y-%m-%d}, {EPHEMERIS_LAST:%Y-%m-%d}]"
             " (leap-second table and DE440 coverage)"
         )
-    return value
+    return value.astimezone(UTC)
 
 
 UtcDatetime = Annotated[datetime, AfterValidator(_aware_utc)]
@@ -302,6 +301,22 @@ class ScenarioSpec(_Model):
             return len(objects(sats.oem))
         c = sats.constellation
         return c.count if isinstance(c, StudyConstellation) else c.total
+
+
+MAX_NESTING = 32
+
+
+def nesting_depth(value: Any, limit: int = MAX_NESTING) -> int:
+    """How deeply objects and arrays nest in ``value`` (a scalar 0, ``{}`` 1), level by level
+    without recursion, and no further than ``limit + 1``."""
+    depth, level = 0, [value]
+    while depth <= limit:
+        containers = [v for v in level if isinstance(v, dict | list)]
+        if not containers:
+            break
+        depth += 1
+        level = [x for c in containers for x in (c.values() if isinstance(c, dict) else c)]
+    return depth
 
 
 def merge_patch(target: Any, patch: Any) -> Any:

@@ -13,7 +13,7 @@ from service.api.errors import ProblemError, validation_messages
 from service.api.schemas import PresetRequest
 from service.presets import PRESETS
 from service.settings import Settings
-from service.spec import ScenarioSpec, merge_patch
+from service.spec import MAX_NESTING, ScenarioSpec, merge_patch, nesting_depth
 from service.store import ANONYMOUS, NewScenario, Principal, Quota, QuotaExceeded, Store
 from service.store.tables import Scenario
 from workers.astro.data import data_manifest
@@ -32,6 +32,12 @@ def resolve_body(body: Any) -> ScenarioSpec:
             "Invalid request",
             "the body must be a JSON object: a scenario "
             'spec or {"preset": NAME, "overrides": {...}}',
+        )
+    if nesting_depth(body) > MAX_NESTING:
+        raise ProblemError(
+            422,
+            "Invalid request",
+            f"the body nests objects and arrays deeper than {MAX_NESTING} levels; no spec does",
         )
     if "preset" in body:
         try:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from datetime import UTC, datetime
+from datetime import datetime
 
 import numpy as np
 
@@ -19,18 +19,17 @@ def _epoch(epoch: str | datetime) -> datetime:
 def samples_between(
     epoch: str, step_s: float, samples: int, start: datetime | None, end: datetime | None
 ) -> tuple[int, int]:
-    """[first, stop) sample indices of the instants within [start, end] (UTC)."""
+    """[first, stop) sample indices of the instants within [start, end] (any zone: aware
+    datetimes subtract without conversion, so year 1 or 9999 with an offset cannot overflow)."""
     t0 = _epoch(epoch)
     first, stop = 0, samples
     for value in (start, end):
         if value is not None and value.tzinfo is None:
             raise ValueError("start and end must carry a time zone (write UTC with Z)")
     if start is not None:
-        first = max(0, math.ceil((start.astimezone(UTC) - t0).total_seconds() / step_s - 1e-9))
+        first = max(0, math.ceil((start - t0).total_seconds() / step_s - 1e-9))
     if end is not None:
-        stop = min(
-            samples, math.floor((end.astimezone(UTC) - t0).total_seconds() / step_s + 1e-9) + 1
-        )
+        stop = min(samples, math.floor((end - t0).total_seconds() / step_s + 1e-9) + 1)
     if stop <= first:
         raise ValueError("the window [start, end] holds no sample of this scenario")
     return first, stop

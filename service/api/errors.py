@@ -59,6 +59,15 @@ def _loc(loc: tuple | list) -> str:
     return out or "body"
 
 
+EXCERPT_CHARS = 80
+
+
+def _excerpt(value: Any) -> str:
+    """The refused input as a short repr: an error never echoes more than ``EXCERPT_CHARS``."""
+    text = repr(value)
+    return text if len(text) <= EXCERPT_CHARS else f"{text[:EXCERPT_CHARS]}… ({len(text)} chars)"
+
+
 def validation_messages(errors: list[dict], prefix: str = "") -> list[dict[str, str]]:
     """One ``{"field", "message"}`` per pydantic error, e.g.
     ``satellites.elements[0].i_deg: Input should be less than or equal to 180, got 200``."""
@@ -74,7 +83,7 @@ def validation_messages(errors: list[dict], prefix: str = "") -> list[dict[str, 
             and err.get("type") not in ("missing", "extra_forbidden")
             and not isinstance(err["input"], dict | list)
         ):
-            message += f", got {err['input']!r}"
+            message += f", got {_excerpt(err['input'])}"
         out.append({"field": field, "message": message})
     return out
 

@@ -5,7 +5,9 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from service.spec import MAX_NESTING, nesting_depth
 
 __all__ = [
     "AccessPublic",
@@ -38,6 +40,13 @@ class PresetRequest(BaseModel):
         default_factory=dict, description="merge patch: objects merge, null removes a key"
     )
 
+    @field_validator("overrides")
+    @classmethod
+    def _shallow(cls, overrides: dict[str, Any]) -> dict[str, Any]:
+        if nesting_depth(overrides) > MAX_NESTING:
+            raise ValueError(f"nests deeper than {MAX_NESTING} levels; no spec does")
+        return overrides
+
 
 class ScenarioAccepted(BaseModel):
     id: str
@@ -45,7 +54,9 @@ class ScenarioAccepted(BaseModel):
     links: dict[str, str]
 
 
-class ScenarioPublic(BaseModel):
+class ScenarioSummaryPublic(BaseModel):
+    """A scenario in a list: its state, without the spec (``GET /v1/scenarios/{id}`` has it)."""
+
     id: str
     name: str
     status: Status
@@ -56,13 +67,16 @@ class ScenarioPublic(BaseModel):
     started_at: datetime | None
     finished_at: datetime | None
     software_version: str
-    data_files: list[dict[str, str]] = Field(description="name and SHA-256 of each data file")
-    spec: dict[str, Any] = Field(description="the full resolved scenario")
     links: dict[str, str]
 
 
+class ScenarioPublic(ScenarioSummaryPublic):
+    data_files: list[dict[str, str]] = Field(description="name and SHA-256 of each data file")
+    spec: dict[str, Any] = Field(description="the full resolved scenario")
+
+
 class ScenarioPage(BaseModel):
-    data: list[ScenarioPublic]
+    data: list[ScenarioSummaryPublic]
     next_cursor: str | None = Field(description="pass as ?cursor= for the next page")
 
 

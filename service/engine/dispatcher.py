@@ -24,8 +24,11 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import math
 import threading
+import time
 from dataclasses import dataclass, field
+from datetime import timedelta
 from typing import Any
 
 from sqlalchemy.engine import make_url
@@ -35,6 +38,8 @@ from service.engine.planning import Batch, plan_scenario
 from service.engine.remote import run as run_remote
 from service.settings import Settings
 from service.store import LiveScenario, ProgressUpdate, Store
+from service.store.db import now_utc
+from service.store.retention import purge_before
 from workers.satellites import SOFTWARE_VERSION
 from workers.task_protocol import EVENT_TOPIC, analysis_key, cancel_event_name
 
@@ -42,6 +47,7 @@ __all__ = ["Dispatcher", "VersionMismatch", "database_namespace", "version_misma
 
 log = logging.getLogger("lunarbeam.dispatcher")
 
+RETENTION_EVERY_S = 3600.0
 CHECKED_PACKAGES = ("dask", "distributed", "lunarbeam")
 
 
@@ -129,6 +135,7 @@ class Dispatcher:
         self.cancelled: set[str] = set()  # batch keys whose cancel event this dispatcher set
         self.events = _Events()
         self.scheduler_id: str | None = None
+        self.last_retention = -math.inf
 
     # --- the loop -------------------------------------------------------------------------
     def cycle(self) -> None:
@@ -150,6 +157,7 @@ class Dispatcher:
         self._dispatch(new)
         if leader:
             self._write_progress()
+            self._apply_retention()
 
     def idle(self) -> bool:
         """Nothing dispatched (every live scenario settled)."""
@@ -299,6 +307,22 @@ class Dispatcher:
                 updates.append(ProgressUpdate(sid, *state))
                 d.written = state
         self.store.scenarios.record_progress(updates)
+
+    def _apply_retention(self) -> None:
+        """Every ``RETENTION_EVERY_S``, when ``retention_days`` is set: delete what is older."""
+        days = self.settings.retention_days
+        if days is None or time.monotonic() - self.last_retention < RETENTION_EVERY_S:
+            return
+        self.last_retention = time.monotonic()
+        cutoff = now_utc() - timedelta(days=days)
+        purged = purge_before(self.store.db, cutoff, self.store.scenarios.active_keys())
+        log.info(
+            "retention: deleted %d scenarios, %d sweeps, %d ephemerides older than %s",
+            purged.scenarios,
+            purged.sweeps,
+            purged.ephemerides,
+            cutoff.isoformat(),
+        )
 
     def _cancel_event(self, batch_key: str) -> Any:
         from distributed import Event

@@ -17,7 +17,7 @@ from typing import Any
 
 from sqlalchemy import Select, delete, func, select, text, tuple_, update
 from sqlalchemy.exc import IntegrityError
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, defer
 
 from service.store.database import Database
 from service.store.db import now_utc
@@ -96,6 +96,9 @@ def _decode_cursor(cursor: str) -> tuple[datetime, str]:
         return datetime.fromisoformat(stamp), scenario_id
     except (ValueError, UnicodeDecodeError):
         raise ValueError("cursor is not one this service issued") from None
+
+
+_WITHOUT_SPEC = (defer(Scenario.spec), defer(Scenario.data_manifest))
 
 
 def _visible(query: Select, owner: str | None) -> Select:
@@ -245,9 +248,10 @@ class ScenarioStore:
     def page(
         self, *, status: str | None, limit: int, cursor: str | None, owner: str | None = None
     ) -> ScenarioPage:
-        """Newest first; ``next_cursor`` continues after the last row returned."""
+        """Newest first; ``next_cursor`` continues after the last row returned. The rows come
+        without their specs and data manifests (loaded only if read)."""
         query = (
-            _visible(select(Scenario), owner)
+            _visible(select(Scenario).options(*_WITHOUT_SPEC), owner)
             .order_by(Scenario.created_at.desc(), Scenario.id.desc())
             .limit(limit + 1)
         )

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request, Response
 from prometheus_client import CONTENT_TYPE_LATEST, generate_latest
 from sqlalchemy import text
 
-from service.api.deps import StoreDep
+from service.api.deps import PrincipalDep, StoreDep
 from service.api.errors import ProblemError
 from service.store.migrate import is_current
 
@@ -31,9 +31,21 @@ def readyz(store: StoreDep) -> dict[str, str]:
     return {"status": "ready"}
 
 
-@router.get("/metrics", response_class=Response)
-def metrics(request: Request, store: StoreDep) -> Response:
-    """Prometheus text exposition: requests, latency, queue depth, scenario run time."""
+@router.get(
+    "/metrics",
+    response_class=Response,
+    responses={401: {"description": "keys are required: an admin key (Bearer)"}},
+)
+def metrics(request: Request, store: StoreDep, principal: PrincipalDep) -> Response:
+    """Prometheus text exposition: requests, latency, queue depth, scenario run time. When
+    keys are required, only an admin key may read it."""
+    if not principal.admin:
+        raise ProblemError(
+            401,
+            "Unauthorized",
+            "/metrics needs an admin key when keys are required (lunarbeam keys create --admin)",
+            headers={"WWW-Authenticate": 'Bearer realm="lunarbeam"'},
+        )
     m = request.app.state.metrics
     depth, seconds = store.scenarios.counts_and_durations()
     m.queue_depth.set(depth)

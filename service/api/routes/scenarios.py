@@ -10,7 +10,13 @@ from fastapi import APIRouter, Body, Header, Query, Response, status
 
 from service.api.deps import PrincipalDep, SettingsDep, StoreDep
 from service.api.errors import ProblemError
-from service.api.schemas import PresetRequest, ScenarioAccepted, ScenarioPage, ScenarioPublic
+from service.api.schemas import (
+    PresetRequest,
+    ScenarioAccepted,
+    ScenarioPage,
+    ScenarioPublic,
+    ScenarioSummaryPublic,
+)
 from service.spec import ScenarioSpec
 from service.store.tables import Scenario
 from service.submission import resolve_body, submit
@@ -44,22 +50,24 @@ def scenario_links(scenario_id: str) -> dict[str, str]:
     }
 
 
+def _state(s: Scenario) -> dict[str, Any]:
+    return {
+        "id": s.id,
+        "name": s.name,
+        "status": s.status,
+        "stage": s.stage,
+        "progress": s.progress,
+        "error": s.error,
+        "created_at": s.created_at,
+        "started_at": s.started_at,
+        "finished_at": s.finished_at,
+        "software_version": s.software_version,
+        "links": scenario_links(s.id),
+    }
+
+
 def to_public(s: Scenario) -> ScenarioPublic:
-    return ScenarioPublic(
-        id=s.id,
-        name=s.name,
-        status=s.status,
-        stage=s.stage,
-        progress=s.progress,
-        error=s.error,
-        created_at=s.created_at,
-        started_at=s.started_at,
-        finished_at=s.finished_at,
-        software_version=s.software_version,
-        data_files=s.data_manifest,
-        spec=s.spec,
-        links=scenario_links(s.id),
-    )
+    return ScenarioPublic(**_state(s), data_files=s.data_manifest, spec=s.spec)
 
 
 @router.post(
@@ -113,14 +121,16 @@ def list_scenarios(
     limit: Annotated[int, Query(ge=1, le=200)] = 50,
     cursor: Annotated[str | None, Query(max_length=200)] = None,
 ) -> ScenarioPage:
-    """Scenarios, newest first; follow ``next_cursor`` for more."""
+    """Scenarios, newest first, without their specs; follow ``next_cursor`` for more."""
     try:
         page = store.scenarios.page(
             status=status_filter, limit=limit, cursor=cursor, owner=principal.owner_filter
         )
     except ValueError as exc:
         raise ProblemError(400, "Invalid cursor", str(exc)) from None
-    return ScenarioPage(data=[to_public(s) for s in page.data], next_cursor=page.next_cursor)
+    return ScenarioPage(
+        data=[ScenarioSummaryPublic(**_state(s)) for s in page.data], next_cursor=page.next_cursor
+    )
 
 
 @router.get("/{scenario_id}", response_model=ScenarioPublic)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import io
+import json
+import re
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Query, Request, Response, status
@@ -45,12 +47,30 @@ class SweepCreate(BaseModel):
     def _bounded(cls, grid: dict[str, list[Any]]) -> dict[str, list[Any]]:
         total = 1
         for path, values in grid.items():
+            if path != "preset" and not SPEC_PATH.fullmatch(path):
+                raise ValueError(
+                    f"{path[:80]!r} is not a dotted spec path (up to 8 names of letters, digits "
+                    "and _, e.g. link.tx_aperture_m)"
+                )
             if not values:
                 raise ValueError(f"{path}: give at least one value")
             total *= len(values)
         if total > MAX_POINTS:
             raise ValueError(f"the grid has {total} points, more than the limit {MAX_POINTS}")
         return grid
+
+
+def spreadsheet_safe(value: Any) -> Any:
+    """A text cell a spreadsheet would read as a formula (= + - @, tab, carriage return first)
+    gets a leading apostrophe (OWASP's CSV-injection advice); numbers stay as they are."""
+    if isinstance(value, str) and value[:1] in ("=", "+", "-", "@", "\t", "\r"):
+        return "'" + value
+    if isinstance(value, list | dict):
+        return spreadsheet_safe(json.dumps(value))
+    return value
+
+
+SPEC_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,63}(\.[A-Za-z_][A-Za-z0-9_]{0,63}){0,7}")
 
 
 class SweepPoint(BaseModel):
@@ -165,7 +185,7 @@ def get_sweep(
         for p in table.points:
             writer.writerow(
                 [
-                    *(p.values[n] for n in names),
+                    *(spreadsheet_safe(p.values[n]) for n in names),
                     p.scenario_id,
                     p.status,
                     *(p.metrics.get(m, "") for m in metrics),

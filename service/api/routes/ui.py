@@ -21,11 +21,24 @@ img{max-width:100%;border:1px solid #ddd;margin:.5rem 0}a{color:#0b5cad}
 .bar>span{display:block;height:100%;background:#3b82f6}"""
 
 
+# The pages load nothing but their own images and links, run no script and are never framed.
+SECURITY_HEADERS = {
+    "Content-Security-Policy": (
+        "default-src 'none'; img-src 'self'; style-src 'unsafe-inline'; "
+        "frame-ancestors 'none'; base-uri 'none'; form-action 'self'"
+    ),
+    "X-Content-Type-Options": "nosniff",
+    "X-Frame-Options": "DENY",
+    "Referrer-Policy": "no-referrer",
+}
+
+
 def _page(title: str, body: str) -> HTMLResponse:
     return HTMLResponse(
         f"<!doctype html><html lang=en><head><meta charset=utf-8>"
         f"<title>{escape(title)}</title><style>{_STYLE}</style></head>"
-        f"<body>{body}</body></html>"
+        f"<body>{body}</body></html>",
+        headers=SECURITY_HEADERS,
     )
 
 

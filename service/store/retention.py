@@ -1,0 +1,54 @@
+"""Retention: finished scenarios (with their results), sweeps and unused ephemerides older than
+a cut-off are deleted. Off unless ``retention_days`` is set; the leading dispatcher applies it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime
+
+from sqlalchemy import delete, select
+
+from service.store.database import Database
+from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario, Sweep
+
+__all__ = ["Purged", "purge_before"]
+
+FINISHED = ("succeeded", "failed", "cancelled")
+
+
+@dataclass(frozen=True)
+class Purged:
+    scenarios: int
+    sweeps: int
+    ephemerides: int
+
+
+def purge_before(db: Database, cutoff: datetime, keep_keys: set[str]) -> Purged:
+    """Delete scenarios that finished before ``cutoff`` (their results, series and
+    idempotency records go with them), sweeps created before it (a point whose scenario is
+    gone reads "deleted"), and ephemerides last used before it that no key in ``keep_keys``
+    (those live scenarios need) names."""
+    with db.write() as s:
+        old = list(
+            s.scalars(
+                select(Scenario.id).where(
+                    Scenario.status.in_(FINISHED), Scenario.finished_at < cutoff
+                )
+            )
+        )
+        for start in range(0, len(old), 500):
+            ids = old[start : start + 500]
+            s.execute(delete(IdempotencyRecord).where(IdempotencyRecord.scenario_id.in_(ids)))
+            s.execute(delete(Scenario).where(Scenario.id.in_(ids)))
+        sweeps = s.execute(delete(Sweep).where(Sweep.created_at < cutoff)).rowcount
+        stale = [
+            k
+            for k in s.scalars(
+                select(EphemerisEntry.key).where(EphemerisEntry.last_used_at < cutoff)
+            )
+            if k not in keep_keys
+        ]
+        for start in range(0, len(stale), 500):
+            keys = stale[start : start + 500]
+            s.execute(delete(EphemerisEntry).where(EphemerisEntry.key.in_(keys)))
+    return Purged(len(old), sweeps, len(stale))

@@ -1,0 +1,146 @@
+"""Hostile and careless input: each probe that once gave a 500, an echo of the input, a
+wrong status or an open door now gets a clear 4xx (or holds), on both databases."""
+
+from __future__ import annotations
+
+import csv
+import io
+import subprocess
+import sys
+from datetime import timedelta
+
+import httpx
+import pytest
+
+from service.store.db import now_utc
+from service.store.retention import purge_before
+from tests.service.conftest import small_scenario
+from tests.service.processes import live_server, lunarbeam_env
+from tests.service.running import run_until_idle
+
+SHORT_REPLY_BYTES = 2048
+
+
+def test_overrides_nested_300_deep_are_422(client):
+    deep: dict = {}
+    level = deep
+    for _ in range(300):
+        level["a"] = {}
+        level = level["a"]
+    r = client.post("/v1/scenarios", json={"preset": "paper-40-quad", "overrides": deep})
+    assert r.status_code == 422 and "deeper than 32 levels" in r.json()["detail"]
+
+
+def test_a_sweep_path_of_1200_dots_is_422(client):
+    body = {"name": "x", "base": small_scenario(), "grid": {"." * 1200: [1]}}
+    r = client.post("/v1/sweeps", json=body)
+    assert r.status_code == 422 and "is not a dotted spec path" in r.json()["detail"]
+    assert len(r.content) < SHORT_REPLY_BYTES
+
+
+@pytest.mark.parametrize("epoch", ["0001-01-01T00:00:00+01:00", "9999-12-31T23:59:59-01:00"])
+def test_an_epoch_at_year_1_or_9999_with_an_offset_is_422(client, epoch):
+    body = {"preset": "paper-40-quad", "overrides": {"epoch": epoch}}
+    r = client.post("/v1/scenarios", json=body)
+    assert r.status_code == 422 and r.json()["errors"][0]["field"] == "epoch"
+
+
+def test_a_window_at_year_1_or_9999_with_an_offset_is_no_500(client, settings):
+    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    run_until_idle(settings)
+    url = f"/v1/scenarios/{sid}/timeseries"
+    assert client.get(url, params={"start": "0001-01-01T00:00:00+01:00"}).status_code == 200
+    assert client.get(url, params={"end": "9999-12-31T23:59:59-01:00"}).status_code == 200
+    assert client.get(url, params={"start": "9999-12-31T23:59:59-01:00"}).status_code == 422
+
+
+def test_a_3_mb_name_is_refused_with_a_short_excerpt(client):
+    body = {"preset": "paper-40-quad", "overrides": {"name": "x" * 3_000_000}}
+    r = client.post("/v1/scenarios", json=body)
+    assert r.status_code == 422 and "(3000002 chars)" in r.json()["detail"]
+    assert len(r.content) < SHORT_REPLY_BYTES
+
+
+def test_sweep_csv_neutralises_formula_cells(client, settings):
+    grid = {"name": ["=cmd|' /C calc'!A0", "plain"]}
+    r = client.post("/v1/sweeps", json={"name": "csv", "base": small_scenario(), "grid": grid})
+    assert r.status_code == 202, r.text
+    rows = list(csv.reader(io.StringIO(client.get(f"/v1/sweeps/{r.json()['id']}?format=csv").text)))
+    assert rows[1][0] == "'=cmd|' /C calc'!A0" and rows[2][0] == "plain"
+
+
+def test_lists_carry_no_specs_and_the_scenario_route_does(client):
+    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    listed = client.get("/v1/scenarios").json()["data"][0]
+    assert listed["id"] == sid and "spec" not in listed and "data_files" not in listed
+    assert client.get(f"/v1/scenarios/{sid}").json()["spec"]["name"] == "small"
+
+
+def test_html_pages_carry_security_headers(client):
+    headers = client.get("/").headers
+    assert "default-src 'none'" in headers["content-security-policy"]
+    assert headers["x-content-type-options"] == "nosniff" and headers["x-frame-options"] == "DENY"
+
+
+def test_metrics_need_an_admin_key_when_keys_are_required(settings):
+    from fastapi.testclient import TestClient
+
+    from service.api.main import create_app
+
+    with TestClient(create_app(settings.model_copy(update={"auth": "required"}))) as c:
+        keys = c.app.state.store.keys
+        user, admin = keys.create("user"), keys.create("ops", admin=True)
+        assert c.get("/metrics").status_code == 401
+        as_user = c.get("/metrics", headers={"Authorization": f"Bearer {user.token}"})
+        assert as_user.status_code == 401
+        ok = c.get("/metrics", headers={"Authorization": f"Bearer {admin.token}"})
+        assert ok.status_code == 200 and "lunarbeam_queue_depth" in ok.text
+
+
+def test_a_chunked_body_over_the_limit_is_413(tmp_path):
+    with live_server(f"sqlite:///{tmp_path / 'c.db'}", LUNARBEAM_EMBEDDED_WORKERS="0") as base:
+
+        def five_mib():
+            for _ in range(5):
+                yield b" " * 1024 * 1024
+
+        r = httpx.post(
+            f"{base}/v1/scenarios", content=five_mib(), headers={"content-type": "application/json"}
+        )
+        assert r.status_code == 413 and r.headers["content-type"] == "application/problem+json"
+
+        def fitting():
+            yield b'{"preset": "paper-40-quad", '
+            yield b'"overrides": {"samples": 10}}'
+
+        r = httpx.post(
+            f"{base}/v1/scenarios", content=fitting(), headers={"content-type": "application/json"}
+        )
+        assert r.status_code == 202
+
+
+def test_serve_refuses_an_open_address_with_auth_off(tmp_path):
+    env = lunarbeam_env(f"sqlite:///{tmp_path / 'o.db'}", LUNARBEAM_EMBEDDED_WORKERS="0")
+    out = subprocess.run(
+        [sys.executable, "-m", "service.cli", "serve", "--host", "0.0.0.0", "--port", "1"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert out.returncode != 0 and "refusing to serve on 0.0.0.0 with auth off" in out.stderr
+
+
+def test_retention_deletes_what_finished_before_the_cutoff_and_keeps_the_rest(
+    client, settings, store
+):
+    old = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    run_until_idle(settings)
+    body = small_scenario(samples=60)
+    live = client.post("/v1/scenarios", json=body).json()["id"]  # queued: never purged
+    purged = purge_before(store.db, now_utc() + timedelta(seconds=1), store.scenarios.active_keys())
+    assert purged.scenarios == 1 and purged.ephemerides == 4
+    assert client.get(f"/v1/scenarios/{old}").status_code == 404
+    assert client.get(f"/v1/scenarios/{live}").json()["status"] == "queued"
+    nothing = purge_before(store.db, now_utc() - timedelta(days=1), set())
+    assert nothing.scenarios == nothing.sweeps == nothing.ephemerides == 0
