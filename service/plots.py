@@ -32,6 +32,49 @@ PLOT_FIELDS = {
 }
 _SIZE_IN, _DPI = (12.0, 6.0), 100
 _COLOURS = {"tracking": "#1f77b4", "fixed": "#d62728"}
+BUCKETS = 1200  # one per pixel column: what a 1200-pixel-wide plot can show
+
+
+def min_max_decimated(time: np.ndarray, y: np.ndarray, buckets: int = BUCKETS):
+    """At most 2 × ``buckets`` points that draw the same picture as all of them: per bucket of
+    consecutive samples, its minimum and its maximum in time order (peaks are never lost).
+    Fewer samples than that are returned as they are."""
+    n = y.size
+    if n <= 2 * buckets:
+        return time, y
+    edges = np.linspace(0, n, buckets + 1).astype(np.int64)
+    starts = edges[:-1]
+    lo = np.minimum.reduceat(y, starts)
+    hi = np.maximum.reduceat(y, starts)
+    # positions of each bucket's extremes, to keep them in time order
+    idx = np.arange(n)
+    bucket = np.searchsorted(edges, idx, side="right") - 1
+    at_lo = np.full(buckets, n, dtype=np.int64)
+    at_hi = np.full(buckets, n, dtype=np.int64)
+    np.minimum.at(at_lo, bucket[y == lo[bucket]], idx[y == lo[bucket]])
+    np.minimum.at(at_hi, bucket[y == hi[bucket]], idx[y == hi[bucket]])
+    first, second = np.minimum(at_lo, at_hi), np.maximum(at_lo, at_hi)
+    keep = np.unique(np.concatenate([first, second]))
+    return time[keep], y[keep]
+
+
+def _buckets_of(on: np.ndarray, buckets: int = BUCKETS) -> list[tuple[int, int]]:
+    """Runs of ``on`` as (first sample, samples), merged within a pixel column: at most about
+    ``buckets`` runs whatever the number of samples."""
+    n = on.size
+    if n <= 2 * buckets:
+        idx = np.flatnonzero(on)
+        if idx.size == 0:
+            return []
+        runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
+        return [(int(r[0]), int(r[-1] - r[0] + 1)) for r in runs]
+    edges = np.linspace(0, n, buckets + 1).astype(np.int64)
+    lit = np.logical_or.reduceat(on, edges[:-1])
+    out = []
+    for run in _buckets_of(lit, buckets):  # buckets ≤ 2 × buckets: exact runs of buckets
+        first, count = run
+        out.append((int(edges[first]), int(edges[first + count] - edges[first])))
+    return out
 
 
 def _figure(title: str) -> tuple[Figure, Axes]:
@@ -50,7 +93,8 @@ def _power(ax: Axes, time: np.ndarray, series: dict, transmit_power_w: float) ->
     for panel in ("tracking", "fixed"):
         key = f"{panel}_harvested_power_w"
         if key in series:
-            ax.plot(time, series[key], lw=0.8, color=_COLOURS[panel], label=f"{panel} array")
+            t, y = min_max_decimated(time, series[key])
+            ax.plot(t, y, lw=0.8, color=_COLOURS[panel], label=f"{panel} array")
     ax.set_ylabel("harvested power (W)")
     ax.set_ylim(bottom=0.0)
     ax.legend(loc="lower right")
@@ -69,10 +113,9 @@ def _visibility(
         width = (w["end_index"] - w["start_index"] + 1) * step
         ax.broken_barh([(start, width)], (w["satellite"] - 0.4, 0.8), color="#c7d7ea")
     for k in np.unique(selected[selected > 0]):
-        on = np.flatnonzero(selected == k)
-        runs = np.split(on, np.flatnonzero(np.diff(on) > 1) + 1)
+        runs = _buckets_of(selected == k)
         ax.broken_barh(
-            [(time[r[0]], (r[-1] - r[0] + 1) * step) for r in runs], (k - 0.4, 0.8), color="#ff7f0e"
+            [(time[a], count * step) for a, count in runs], (k - 0.4, 0.8), color="#ff7f0e"
         )
     ax.set_ylim(0.4, satellites + 0.6)
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
@@ -104,11 +147,11 @@ def render(
     elif name == "visibility":
         _visibility(ax, time, series, windows, satellites, first)
     elif name == "access":
-        ax.step(time, series["visible_count"], where="post", lw=0.8)
+        ax.step(*min_max_decimated(time, series["visible_count"]), where="post", lw=0.8)
         ax.set_ylabel("satellites in view")
         ax.set_ylim(bottom=0)
     else:
-        ax.plot(time, series["soc"], lw=0.9)
+        ax.plot(*min_max_decimated(time, series["soc"]), lw=0.9)
         ax.set_ylabel("state of charge (fraction)")
         ax.set_ylim(0.0, 1.05)
     buf = io.BytesIO()

@@ -60,11 +60,20 @@ class Settings(BaseSettings):
     max_satellite_samples: int = Field(
         40 * 39360 * 4, ge=1, description="work bound: satellites × samples per scenario"
     )
+    max_request_satellite_samples: int = Field(
+        50_000_000,
+        ge=1,
+        description="work bound of one sweep or design: distinct satellites × samples of its "
+        "points (shared satellites count once)",
+    )
     max_gravity_degree: int = Field(200, ge=0, le=200)
     ephemeris_cache_bytes: int = Field(
         4 * 1024**3, ge=0, description="cap of stored ephemerides; LRU eviction"
     )
     series_chunk_samples: int = Field(4096, ge=64)
+    max_series_rows: int = Field(
+        200_000, ge=1000, description="samples one time-series response may carry (422 beyond)"
+    )
     auth: Literal["off", "required"] = Field(
         "off", description="required: every /v1/scenarios call needs Authorization: Bearer KEY"
     )

@@ -90,7 +90,9 @@ def submit_points(
     parameters: list[dict],
     points: list[tuple[dict, dict]],
 ) -> Any:
-    """Validate every point's body, then store one scenario per point and the sweep."""
+    """Validate every point's body and the propagation work of them all (distinct satellites
+    × samples, shared satellites counted once), then store one scenario per point and the
+    sweep."""
     specs = []
     for k, (values, body) in enumerate(points):
         try:
@@ -99,13 +101,25 @@ def submit_points(
         except ProblemError as exc:
             raise ProblemError(exc.status, exc.title, f"point {k} {values}: {exc.detail}") from None
         specs.append(spec)
+    news = [new_scenario(spec) for spec in specs]
+    work = {
+        key: int(spec.samples)
+        for spec, new in zip(specs, news, strict=True)
+        for key in new.satellite_keys
+    }
+    total = sum(work.values())
+    if total > settings.max_request_satellite_samples:
+        raise ProblemError(
+            422,
+            "Sweep too large",
+            f"the points propagate {len(work)} distinct satellites, {total} satellite-samples in "
+            f"all; one request may ask for at most {settings.max_request_satellite_samples}",
+        )
     with quota_problems():  # every point counts against the key's limits
         made = [
             sc.id
             for sc in store.scenarios.create_many(
-                [new_scenario(spec) for spec in specs],
-                owner=principal.key_id,
-                quota=quota_of(settings, principal),
+                news, owner=principal.key_id, quota=quota_of(settings, principal)
             )
         ]
     return store.sweeps.create(

@@ -144,3 +144,75 @@ def test_retention_deletes_what_finished_before_the_cutoff_and_keeps_the_rest(
     assert client.get(f"/v1/scenarios/{live}").json()["status"] == "queued"
     nothing = purge_before(store.db, now_utc() - timedelta(days=1), set())
     assert nothing.scenarios == nothing.sweeps == nothing.ephemerides == 0
+
+
+def test_a_time_series_response_is_capped_in_samples(client, settings):
+    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    run_until_idle(settings)
+    capped = settings.model_copy(update={"max_series_rows": 1000})
+    from service.settings import get_settings
+
+    client.app.dependency_overrides[get_settings] = lambda: capped
+    url = f"/v1/scenarios/{sid}/timeseries"
+    assert client.get(url).status_code == 200  # 120 samples
+    client.app.dependency_overrides[get_settings] = lambda: capped.model_copy(
+        update={"max_series_rows": 50}
+    )
+    r = client.get(url)
+    assert r.status_code == 422 and "holds 120 samples at stride 1" in r.json()["detail"]
+    assert client.get(url, params={"stride": 3}).status_code == 200  # 40 rows
+
+
+def test_a_sweep_whose_points_propagate_too_much_is_422_and_stores_nothing(client, settings):
+    from service.settings import get_settings
+
+    client.app.dependency_overrides[get_settings] = lambda: settings.model_copy(
+        update={"max_request_satellite_samples": 1000}
+    )
+    base = small_scenario()  # 4 satellites × 120 samples = 480 per orbit set
+    shared = {"link.transmit_power_w": [500.0, 1000.0, 2000.0]}  # one orbit set: 480
+    ok = client.post("/v1/sweeps", json={"name": "a", "base": base, "grid": shared})
+    assert ok.status_code == 202
+    distinct = {"satellites.constellation.argp_deg": [0.0, 1.0, 2.0]}  # three sets: 1440
+    r = client.post("/v1/sweeps", json={"name": "b", "base": base, "grid": distinct})
+    assert r.status_code == 422 and "12 distinct satellites, 1440 satellite-samples" in r.text
+    assert len(client.get("/v1/scenarios").json()["data"]) == 3
+
+
+def test_plots_of_a_long_window_draw_bounded_points_and_keep_the_peaks():
+    import numpy as np
+
+    from service.plots import BUCKETS, min_max_decimated
+
+    rng = np.random.default_rng(7)
+    y = rng.normal(size=150_000)
+    y[123_457] = 50.0  # one spike must survive
+    t, kept = min_max_decimated(np.arange(y.size), y)
+    assert kept.size <= 2 * BUCKETS and kept.max() == 50.0 and kept.min() == y.min()
+    assert np.all(np.diff(t) > 0)
+
+
+def test_a_rendered_plot_is_cached_but_never_outlives_its_scenario(client, settings, store):
+    from service.api.routes.results import _RENDERED
+
+    sid = client.post("/v1/scenarios", json=small_scenario()).json()["id"]
+    run_until_idle(settings)
+    url = f"/v1/scenarios/{sid}/plots/visibility.svg"
+    first = client.get(url)
+    assert first.status_code == 200 and _RENDERED.get((sid, "visibility.svg", 0, 120))
+    assert client.get(url).content == first.content
+    store.scenarios.cancel_or_delete(sid)
+    assert client.get(url).status_code == 404  # existence and ownership come before the cache
+
+
+def test_projected_panel_power_in_chunks_equals_all_at_once(monkeypatch):
+    import numpy as np
+
+    from workers.mission import link
+
+    rng = np.random.default_rng(3)
+    w = rng.uniform(0.3, 3.0, size=(7, 1000))
+    psi = rng.uniform(0.0, np.pi / 2, size=(7, 1000))
+    whole = link.capture_fraction(w, 1.0, psi, "projected")
+    monkeypatch.setattr(link, "PROJECTED_CHUNK", 333)
+    assert np.array_equal(link.capture_fraction(w, 1.0, psi, "projected"), whole)

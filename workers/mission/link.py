@@ -27,6 +27,7 @@ from scipy.special import erf
 __all__ = ["LinkParameters", "beam_radius_m", "capture_fraction", "harvested_power_w"]
 
 _nodes, _weights = np.polynomial.legendre.leggauss(96)
+PROJECTED_CHUNK = 65536
 _GAUSS_LEGENDRE = (_nodes * np.pi / 2.0, _weights * np.pi / 2.0)  # θ ∈ [−π/2, π/2]
 
 
@@ -77,18 +78,30 @@ def _projected_fraction(w: np.ndarray, a: float, cos_psi: np.ndarray) -> np.ndar
 
     The y-integral is closed: w√(π/2)·erf(√2·Y(x)/w), Y(x) = b√(1 − x²/a²). The x-integral
     runs over |x| ≤ X = min(a, 6w) (beyond it the beam holds < e⁻⁷²) with x = X sin θ, which
-    keeps the integrand smooth at the disc's edge, by 96-point Gauss–Legendre in θ.
+    keeps the integrand smooth at the disc's edge, by 96-point Gauss–Legendre in θ. Evaluated
+    ``PROJECTED_CHUNK`` beams at a time, so the (beams, 96) temporaries stay bounded (about
+    50 MB each) whatever the number of beams; each beam's sum is the same either way.
     """
+    w_all, cos_all = np.broadcast_arrays(np.asarray(w, dtype=float), np.asarray(cos_psi, float))
+    flat_w, flat_cos = w_all.ravel(), cos_all.ravel()
+    out = np.empty(flat_w.size)
+    for start in range(0, flat_w.size, PROJECTED_CHUNK):
+        part = slice(start, start + PROJECTED_CHUNK)
+        out[part] = _projected_chunk(flat_w[part], a, flat_cos[part])
+    return out.reshape(w_all.shape)
+
+
+def _projected_chunk(w: np.ndarray, a: float, cos_psi: np.ndarray) -> np.ndarray:
     theta, weights = _GAUSS_LEGENDRE
-    w = np.asarray(w, dtype=float)[..., None]
-    b = a * np.asarray(cos_psi, dtype=float)[..., None]
+    w = w[:, None]
+    b = a * cos_psi[:, None]
     x_max = np.minimum(a, 6.0 * w)
     x = x_max * np.sin(theta)
     half_chord = b * np.sqrt(np.clip(1.0 - (x / a) ** 2, 0.0, None))
     integrand = (
         np.exp(-2.0 * x**2 / w**2) * erf(np.sqrt(2.0) * half_chord / w) * x_max * np.cos(theta)
     )
-    return np.sqrt(2.0 / np.pi) / w[..., 0] * np.sum(integrand * weights, axis=-1)
+    return np.sqrt(2.0 / np.pi) / w[:, 0] * np.sum(integrand * weights, axis=-1)
 
 
 def harvested_power_w(

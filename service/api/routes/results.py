@@ -5,6 +5,8 @@ from __future__ import annotations
 import csv
 import io
 import math
+import threading
+from collections import OrderedDict
 from datetime import datetime
 from typing import Annotated, Literal
 
@@ -12,7 +14,7 @@ import numpy as np
 import orjson
 from fastapi import APIRouter, Query, Request, Response
 
-from service.api.deps import PrincipalDep, StoreDep
+from service.api.deps import PrincipalDep, SettingsDep, StoreDep
 from service.api.errors import ProblemError
 from service.api.schemas import (
     AccessWindowPublic,
@@ -92,6 +94,7 @@ def get_timeseries(
     scenario_id: str,
     request: Request,
     store: StoreDep,
+    settings: SettingsDep,
     principal: PrincipalDep,
     start: Annotated[datetime | None, Query(description="first instant, UTC")] = None,
     end: Annotated[datetime | None, Query(description="last instant (inclusive), UTC")] = None,
@@ -104,6 +107,14 @@ def get_timeseries(
     """Columnar samples ``{"time": [...], "<field>": [...]}``; ``text/csv`` by ``Accept``
     or ``format=csv``. Unlinked samples have ``selected_satellite`` 0 and zero range/power."""
     scenario, first, stop = _succeeded_window(store, scenario_id, principal, start, end)
+    rows = -(-(stop - first) // stride)
+    if rows > settings.max_series_rows:
+        raise ProblemError(
+            422,
+            "Window too large",
+            f"the window holds {rows} samples at stride {stride}; one response carries at most "
+            f"{settings.max_series_rows}: narrow start/end or raise stride",
+        )
     spec = scenario.spec
     names = [f.strip() for f in fields.split(",") if f.strip()] if fields else None
     try:
@@ -204,6 +215,33 @@ def get_ephemeris(
     )
 
 
+class _RenderCache:
+    """Rendered plots by (scenario, plot, window), least recently used first out past
+    ``max_bytes``: a succeeded scenario's results never change, and ownership is checked
+    before the cache is asked."""
+
+    def __init__(self, max_bytes: int) -> None:
+        self.max_bytes = max_bytes
+        self.images: OrderedDict[tuple, bytes] = OrderedDict()
+        self.lock = threading.Lock()
+
+    def get(self, key: tuple) -> bytes | None:
+        with self.lock:
+            image = self.images.get(key)
+            if image is not None:
+                self.images.move_to_end(key)
+            return image
+
+    def put(self, key: tuple, image: bytes) -> None:
+        with self.lock:
+            self.images[key] = image
+            while sum(len(v) for v in self.images.values()) > self.max_bytes:
+                self.images.popitem(last=False)
+
+
+_RENDERED = _RenderCache(64 * 1024**2)
+
+
 @router.get(
     "/plots/{plot}",
     response_class=Response,
@@ -235,6 +273,10 @@ def get_plot(
             f"unknown plot {plot!r}; known: " + ", ".join(f"{p}.png|svg" for p in plots.PLOTS),
         )
     scenario, first, stop = _succeeded_window(store, scenario_id, principal, start, end)
+    media = "image/png" if ext == "png" else "image/svg+xml"
+    cached = _RENDERED.get((scenario_id, plot, first, stop))  # results never change
+    if cached is not None:
+        return Response(cached, media_type=media)
     spec = scenario.spec
     _, available = store.results.summary(scenario_id)
     wanted = [f for f in plots.PLOT_FIELDS[name] if f in available]
@@ -266,4 +308,5 @@ def get_plot(
         first=first,
         transmit_power_w=spec["link"]["transmit_power_w"],
     )
-    return Response(image, media_type="image/png" if ext == "png" else "image/svg+xml")
+    _RENDERED.put((scenario_id, plot, first, stop), image)
+    return Response(image, media_type=media)
