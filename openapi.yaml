@@ -36,7 +36,11 @@ paths:
             minLength: 1
             maxLength: 200
           - type: 'null'
+          description: 'repeat a POST safely: the same key and body answer with what the first request
+            created; the same key with another body is 409'
           title: Idempotency-Key
+        description: 'repeat a POST safely: the same key and body answer with what the first request created;
+          the same key with another body is 409'
       requestBody:
         required: true
         content:
@@ -444,14 +448,31 @@ paths:
       tags:
       - sweeps
       summary: Post Sweep
-      description: Create one scenario per grid point; poll ``GET /v1/sweeps/{id}`` for the table.
+      description: 'Create one scenario per grid point; poll ``GET /v1/sweeps/{id}`` for the table. With
+
+        an ``Idempotency-Key`` a repeated request answers with the sweep the first one made.'
       operationId: post_sweep_v1_sweeps_post
+      parameters:
+      - name: Idempotency-Key
+        in: header
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            minLength: 1
+            maxLength: 200
+          - type: 'null'
+          description: 'repeat a POST safely: the same key and body answer with what the first request
+            created; the same key with another body is 409'
+          title: Idempotency-Key
+        description: 'repeat a POST safely: the same key and body answer with what the first request created;
+          the same key with another body is 409'
       requestBody:
+        required: true
         content:
           application/json:
             schema:
               $ref: '#/components/schemas/SweepCreate'
-        required: true
       responses:
         '202':
           description: Successful Response
@@ -461,6 +482,10 @@ paths:
                 $ref: '#/components/schemas/SweepPublic'
         '422':
           description: invalid grid or point (problem+json)
+        '409':
+          description: Idempotency-Key reused with another body
+        '429':
+          description: the points would pass this key's limits (Retry-After)
   /v1/sweeps/{sweep_id}:
     get:
       tags:
@@ -549,14 +574,31 @@ paths:
       summary: Post Design
       description: 'One scenario per candidate K (the study''s layout over the given planes); poll
 
-        ``GET /v1/designs/{id}`` for the table and ``chosen_k``.'
+        ``GET /v1/designs/{id}`` for the table and ``chosen_k``. With an ``Idempotency-Key`` a
+
+        repeated request answers with the design the first one made.'
       operationId: post_design_v1_designs_post
+      parameters:
+      - name: Idempotency-Key
+        in: header
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            minLength: 1
+            maxLength: 200
+          - type: 'null'
+          description: 'repeat a POST safely: the same key and body answer with what the first request
+            created; the same key with another body is 409'
+          title: Idempotency-Key
+        description: 'repeat a POST safely: the same key and body answer with what the first request created;
+          the same key with another body is 409'
       requestBody:
+        required: true
         content:
           application/json:
             schema:
               $ref: '#/components/schemas/DesignRequest'
-        required: true
       responses:
         '202':
           description: Successful Response
@@ -566,6 +608,10 @@ paths:
                 $ref: '#/components/schemas/DesignPublic'
         '422':
           description: bad requirement, planes or K range
+        '409':
+          description: Idempotency-Key reused with another body
+        '429':
+          description: the candidates would pass this key's limits (Retry-After)
   /v1/designs/{design_id}:
     get:
       tags:

@@ -108,10 +108,15 @@ def _visibility(
 ) -> None:
     step = (time[1] - time[0]) if time.size > 1 else np.timedelta64(60, "s")
     selected = series["selected_satellite"]
+    in_view = np.zeros((satellites + 1, time.size), dtype=bool)
     for w in windows:
-        start = time[0] + (w["start_index"] - first) * step
-        width = (w["end_index"] - w["start_index"] + 1) * step
-        ax.broken_barh([(start, width)], (w["satellite"] - 0.4, 0.8), color="#c7d7ea")
+        a, b = max(w["start_index"] - first, 0), min(w["end_index"] - first + 1, time.size)
+        in_view[w["satellite"], a:b] = True
+    for k in np.flatnonzero(in_view.any(axis=1)):
+        runs = _buckets_of(in_view[k])
+        ax.broken_barh(
+            [(time[a], count * step) for a, count in runs], (k - 0.4, 0.8), color="#c7d7ea"
+        )
     for k in np.unique(selected[selected > 0]):
         runs = _buckets_of(selected == k)
         ax.broken_barh(

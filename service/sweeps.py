@@ -68,6 +68,7 @@ def create_sweep(
     name: str,
     base: dict,
     grid: dict[str, list],
+    idempotency: tuple[str, str] | None = None,
 ) -> Any:
     return submit_points(
         store,
@@ -77,6 +78,7 @@ def create_sweep(
         base=base,
         parameters=[{"path": p, "values": v} for p, v in grid.items()],
         points=point_bodies(base, grid),
+        idempotency=idempotency,
     )
 
 
@@ -89,49 +91,42 @@ def submit_points(
     base: dict,
     parameters: list[dict],
     points: list[tuple[dict, dict]],
+    idempotency: tuple[str, str] | None = None,
 ) -> Any:
     """Validate every point's body and the propagation work of them all (distinct satellites
-    × samples, shared satellites counted once), then store one scenario per point and the
-    sweep."""
-    specs = []
+    × samples, shared satellites counted once; refused as soon as it passes the bound), then
+    store one scenario per point and the sweep, in one transaction."""
+    news = []
+    work: dict[str, int] = {}
     for k, (values, body) in enumerate(points):
         try:
             spec = resolve_body(body)
             check_limits(spec, settings)
         except ProblemError as exc:
             raise ProblemError(exc.status, exc.title, f"point {k} {values}: {exc.detail}") from None
-        specs.append(spec)
-    news = [new_scenario(spec) for spec in specs]
-    work = {
-        key: int(spec.samples)
-        for spec, new in zip(specs, news, strict=True)
-        for key in new.satellite_keys
-    }
-    total = sum(work.values())
-    if total > settings.max_request_satellite_samples:
-        raise ProblemError(
-            422,
-            "Sweep too large",
-            f"the points propagate {len(work)} distinct satellites, {total} satellite-samples in "
-            f"all; one request may ask for at most {settings.max_request_satellite_samples}",
-        )
-    with quota_problems():  # every point counts against the key's limits
-        made = [
-            sc.id
-            for sc in store.scenarios.create_many(
-                news, owner=principal.key_id, quota=quota_of(settings, principal)
+        news.append(new_scenario(spec))
+        work.update(dict.fromkeys(news[-1].satellite_keys, int(spec.samples)))
+        total = sum(work.values())
+        if total > settings.max_request_satellite_samples:
+            raise ProblemError(
+                422,
+                "Sweep too large",
+                f"points 0 to {k} already propagate {len(work)} distinct satellites, {total} "
+                f"satellite-samples; one request may ask for at most "
+                f"{settings.max_request_satellite_samples}",
             )
-        ]
-    return store.sweeps.create(
-        name=name,
-        base=base,
-        owner=principal.key_id,
-        parameters=parameters,
-        points=[
-            {"values": values, "scenario_id": sid}
-            for (values, _), sid in zip(points, made, strict=True)
-        ],
-    )
+    with quota_problems():  # every point counts against the key's limits
+        sweep, _ = store.sweeps.create(
+            name=name,
+            base=base,
+            owner=principal.key_id,
+            parameters=parameters,
+            points=[(values, new) for (values, _), new in zip(points, news, strict=True)],
+            scenarios=store.scenarios,
+            quota=quota_of(settings, principal),
+            idempotency=idempotency,
+        )
+    return sweep
 
 
 def metrics_row(summary: dict | None) -> dict[str, float | int | None]:

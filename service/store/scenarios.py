@@ -128,8 +128,8 @@ class ScenarioStore:
                     existing = self._idempotent(s, owner, *idempotency)
                     if existing is not None:
                         return existing, False
-                self._within_quota(s, owner, quota, 1)
-                scenario = self._insert(s, new, owner)
+                self.within_quota(s, owner, quota, 1)
+                scenario = self.insert(s, new, owner)
                 if idempotency is not None:
                     s.add(
                         IdempotencyRecord(
@@ -156,10 +156,10 @@ class ScenarioStore:
         """Store several scenarios in one transaction (a sweep's points); each counts against
         the ``quota``."""
         with self.db.write() as s:
-            self._within_quota(s, owner, quota, len(news))
-            return [self._insert(s, new, owner) for new in news]
+            self.within_quota(s, owner, quota, len(news))
+            return [self.insert(s, new, owner) for new in news]
 
-    def _within_quota(self, s: Session, owner: str | None, quota: Quota | None, n: int) -> None:
+    def within_quota(self, s: Session, owner: str | None, quota: Quota | None, n: int) -> None:
         """Raise :class:`QuotaExceeded` unless ``n`` more scenarios fit the owner's quota. On
         PostgreSQL a transaction-scoped advisory lock per owner serialises the check and the
         insert of concurrent requests; SQLite's write transaction already does."""
@@ -205,11 +205,12 @@ class ScenarioStore:
         record = s.get(IdempotencyRecord, (owner or "", key))
         if record is None:
             return None
-        if record.request_sha256 != body_sha256:
+        if record.request_sha256 != body_sha256 or record.scenario_id is None:
             raise IdempotencyConflict(key)
         return s.get(Scenario, record.scenario_id)
 
-    def _insert(self, s: Session, new: NewScenario, owner: str | None) -> Scenario:
+    def insert(self, s: Session, new: NewScenario, owner: str | None) -> Scenario:
+        """Add one queued scenario inside the caller's transaction."""
         now = now_utc()
         keys = new.satellite_keys
         cached = set(s.scalars(select(EphemerisEntry.key).where(EphemerisEntry.key.in_(set(keys)))))

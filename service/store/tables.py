@@ -132,14 +132,21 @@ class ApiKey(Base):
 
 
 class IdempotencyRecord(Base):
-    """The scenario a POST with an ``Idempotency-Key`` created, and a hash of its body."""
+    """The scenario (or the sweep or design) a POST with an ``Idempotency-Key`` created, and a
+    hash of its body."""
 
     __tablename__ = "idempotency_keys"
 
     owner: Mapped[str] = mapped_column(String(32), primary_key=True)  # "" when auth is off
     key: Mapped[str] = mapped_column(String(200), primary_key=True)
     request_sha256: Mapped[str] = mapped_column(String(64))
-    scenario_id: Mapped[str] = mapped_column(ForeignKey("scenarios.id", ondelete="CASCADE"))
+    scenario_id: Mapped[str | None] = mapped_column(
+        ForeignKey("scenarios.id", ondelete="CASCADE"), nullable=True
+    )
+    sweep_id: Mapped[str | None] = mapped_column(
+        ForeignKey("sweeps.id", ondelete="CASCADE", name="fk_idempotency_keys_sweep_id"),
+        nullable=True,
+    )
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())
 
 

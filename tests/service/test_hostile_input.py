@@ -175,7 +175,9 @@ def test_a_sweep_whose_points_propagate_too_much_is_422_and_stores_nothing(clien
     assert ok.status_code == 202
     distinct = {"satellites.constellation.argp_deg": [0.0, 1.0, 2.0]}  # three sets: 1440
     r = client.post("/v1/sweeps", json={"name": "b", "base": base, "grid": distinct})
-    assert r.status_code == 422 and "12 distinct satellites, 1440 satellite-samples" in r.text
+    assert (
+        r.status_code == 422 and "points 0 to 2 already propagate 12 distinct satellites" in r.text
+    )
     assert len(client.get("/v1/scenarios").json()["data"]) == 3
 
 

@@ -59,3 +59,28 @@ def test_bad_sweeps_are_422_and_store_nothing(client):
     assert "point 1" in client.post("/v1/sweeps", json=bad[3]).json()["detail"]
     assert len(client.get("/v1/scenarios", params={"limit": 200}).json()["data"]) == before
     assert client.get("/v1/sweeps/nope").status_code == 404
+
+
+def test_a_sweep_repeated_with_its_idempotency_key_is_the_same_sweep(client):
+    body = {"name": "again", "base": small_scenario(), "grid": GRID}
+    first = client.post("/v1/sweeps", json=body, headers={"Idempotency-Key": "s-1"})
+    again = client.post("/v1/sweeps", json=body, headers={"Idempotency-Key": "s-1"})
+    assert first.status_code == again.status_code == 202
+    assert again.json()["id"] == first.json()["id"]
+    assert len(client.get("/v1/scenarios", params={"limit": 100}).json()["data"]) == 10
+    body["name"] = "another body"
+    conflict = client.post("/v1/sweeps", json=body, headers={"Idempotency-Key": "s-1"})
+    assert conflict.status_code == 409
+    scenario = client.post(
+        "/v1/scenarios", json=small_scenario(), headers={"Idempotency-Key": "s-1"}
+    )
+    assert scenario.status_code == 409  # the key names a sweep
+
+
+def test_a_design_repeated_with_its_idempotency_key_is_the_same_design(client):
+    request = {"planes_raan_deg": [0.0], "samples": 60, "k_min": 4, "k_max": 6}
+    first = client.post("/v1/designs", json=request, headers={"Idempotency-Key": "d-1"})
+    again = client.post("/v1/designs", json=request, headers={"Idempotency-Key": "d-1"})
+    assert first.status_code == again.status_code == 202
+    assert again.json()["id"] == first.json()["id"]
+    assert len(client.get("/v1/scenarios").json()["data"]) == 3

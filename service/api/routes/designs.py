@@ -7,7 +7,7 @@ from typing import Any
 from fastapi import APIRouter, Response, status
 from pydantic import BaseModel
 
-from service.api.deps import PrincipalDep, SettingsDep, StoreDep
+from service.api.deps import IdempotencyKeyDep, PrincipalDep, SettingsDep, StoreDep, idempotency_of
 from service.api.errors import ProblemError
 from service.api.routes.sweeps import sweep_table_and_base
 from service.designs import DesignRequest, Requirement, chosen_k, design_bodies, meets
@@ -67,7 +67,11 @@ def _view(store: Store, design_id: str, owner: str | None) -> DesignPublic:
     "",
     status_code=status.HTTP_202_ACCEPTED,
     response_model=DesignPublic,
-    responses={422: {"description": "bad requirement, planes or K range"}},
+    responses={
+        422: {"description": "bad requirement, planes or K range"},
+        409: {"description": "Idempotency-Key reused with another body"},
+        429: {"description": "the candidates would pass this key's limits (Retry-After)"},
+    },
 )
 def post_design(
     body: DesignRequest,
@@ -75,9 +79,11 @@ def post_design(
     settings: SettingsDep,
     principal: PrincipalDep,
     response: Response,
+    idempotency_key: IdempotencyKeyDep = None,
 ) -> DesignPublic:
     """One scenario per candidate K (the study's layout over the given planes); poll
-    ``GET /v1/designs/{id}`` for the table and ``chosen_k``."""
+    ``GET /v1/designs/{id}`` for the table and ``chosen_k``. With an ``Idempotency-Key`` a
+    repeated request answers with the design the first one made."""
     points = [({"K": k}, spec) for k, spec in design_bodies(body)]
     sweep = submit_points(
         store,
@@ -87,6 +93,7 @@ def post_design(
         base={"design": body.model_dump(mode="json")},
         parameters=[{"path": "K", "values": [p[0]["K"] for p in points]}],
         points=points,
+        idempotency=idempotency_of(idempotency_key, body.model_dump(mode="json")),
     )
     response.headers["Location"] = f"/v1/designs/{sweep.id}"
     return _view(store, sweep.id, principal.owner_filter)

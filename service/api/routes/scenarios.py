@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
-import hashlib
-import json
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Header, Query, Response, status
+from fastapi import APIRouter, Body, Query, Response, status
 
-from service.api.deps import PrincipalDep, SettingsDep, StoreDep
+from service.api.deps import (
+    IdempotencyKeyDep,
+    PrincipalDep,
+    SettingsDep,
+    StoreDep,
+    idempotency_of,
+)
 from service.api.errors import ProblemError
 from service.api.schemas import (
     PresetRequest,
@@ -87,9 +91,7 @@ def create_scenario(
     store: StoreDep,
     settings: SettingsDep,
     principal: PrincipalDep,
-    idempotency_key: Annotated[
-        str | None, Header(alias="Idempotency-Key", min_length=1, max_length=200)
-    ] = None,
+    idempotency_key: IdempotencyKeyDep = None,
 ) -> ScenarioAccepted:
     """Submit a full scenario spec, or a preset with a JSON Merge Patch of overrides.
 
@@ -100,10 +102,7 @@ def create_scenario(
     """
     raw: Any = body.model_dump(mode="json", exclude_unset=True)
     spec = body if isinstance(body, ScenarioSpec) else resolve_body(raw)
-    idempotency = None
-    if idempotency_key is not None:
-        digest = hashlib.sha256(json.dumps(raw, sort_keys=True).encode()).hexdigest()
-        idempotency = (idempotency_key, digest)
+    idempotency = idempotency_of(idempotency_key, raw)
     scenario, _ = submit(store, settings, spec, principal, idempotency)
     response.headers["Location"] = f"/v1/scenarios/{scenario.id}"
     return ScenarioAccepted(

@@ -11,7 +11,13 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Query, Request, Response, status
 from pydantic import BaseModel, Field, field_validator
 
-from service.api.deps import PrincipalDep, SettingsDep, StoreDep
+from service.api.deps import (
+    IdempotencyKeyDep,
+    PrincipalDep,
+    SettingsDep,
+    StoreDep,
+    idempotency_of,
+)
 from service.api.errors import ProblemError
 from service.store import ResultsNotReady, Store
 from service.sweeps import MAX_POINTS, create_sweep, metrics_row
@@ -101,7 +107,11 @@ def _links(sweep_id: str) -> dict[str, str]:
     "",
     status_code=status.HTTP_202_ACCEPTED,
     response_model=SweepPublic,
-    responses={422: {"description": "invalid grid or point (problem+json)"}},
+    responses={
+        422: {"description": "invalid grid or point (problem+json)"},
+        409: {"description": "Idempotency-Key reused with another body"},
+        429: {"description": "the points would pass this key's limits (Retry-After)"},
+    },
 )
 def post_sweep(
     body: SweepCreate,
@@ -109,9 +119,19 @@ def post_sweep(
     settings: SettingsDep,
     principal: PrincipalDep,
     response: Response,
+    idempotency_key: IdempotencyKeyDep = None,
 ) -> SweepPublic:
-    """Create one scenario per grid point; poll ``GET /v1/sweeps/{id}`` for the table."""
-    sweep = create_sweep(store, settings, principal, name=body.name, base=body.base, grid=body.grid)
+    """Create one scenario per grid point; poll ``GET /v1/sweeps/{id}`` for the table. With
+    an ``Idempotency-Key`` a repeated request answers with the sweep the first one made."""
+    sweep = create_sweep(
+        store,
+        settings,
+        principal,
+        name=body.name,
+        base=body.base,
+        grid=body.grid,
+        idempotency=idempotency_of(idempotency_key, body.model_dump(mode="json")),
+    )
     response.headers["Location"] = f"/v1/sweeps/{sweep.id}"
     return sweep_table(store, sweep.id, principal.owner_filter)
 
