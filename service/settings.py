@@ -79,6 +79,11 @@ class Settings(BaseSettings):
     )
     max_active_scenarios_per_key: int = Field(20, ge=1, description="queued + running, per key")
     submissions_per_minute: int = Field(120, ge=1, description="per key; 429 beyond")
+    max_active_satellite_samples_per_key: int = Field(
+        100_000_000,
+        ge=1,
+        description="per key: satellites × samples over its queued and running scenarios",
+    )
     task_timeout_s: float = Field(6 * 3600.0, gt=0.0, description="one task's longest run")
     allow_open_network: bool = Field(
         False,

@@ -86,7 +86,11 @@ def quota_of(settings: Settings, principal: Principal) -> Quota | None:
     """The key's limits (none when auth is off), checked by the store as it inserts."""
     if principal.key_id is None:
         return None
-    return Quota(settings.max_active_scenarios_per_key, settings.submissions_per_minute)
+    return Quota(
+        settings.max_active_scenarios_per_key,
+        settings.submissions_per_minute,
+        settings.max_active_satellite_samples_per_key,
+    )
 
 
 @contextmanager
@@ -108,6 +112,7 @@ def new_scenario(spec: ScenarioSpec) -> NewScenario:
         satellite_keys=propagation_keys(spec),
         software_version=SOFTWARE_VERSION,
         data_manifest=data_manifest(),
+        satellite_samples=spec.satellite_count * int(spec.samples),
     )
 
 

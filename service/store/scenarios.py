@@ -50,6 +50,7 @@ class Quota:
 
     max_active: int
     per_minute: int
+    max_active_work: int  # satellites × samples over the key's queued and running scenarios
 
 
 @dataclass(frozen=True)
@@ -82,6 +83,7 @@ class NewScenario:
     satellite_keys: list[str]
     software_version: str
     data_manifest: list[dict]
+    satellite_samples: int = 0
 
 
 def _encode_cursor(row: Scenario) -> str:
@@ -128,7 +130,7 @@ class ScenarioStore:
                     existing = self._idempotent(s, owner, *idempotency)
                     if existing is not None:
                         return existing, False
-                self.within_quota(s, owner, quota, 1)
+                self.within_quota(s, owner, quota, 1, new.satellite_samples)
                 scenario = self.insert(s, new, owner)
                 if idempotency is not None:
                     s.add(
@@ -156,10 +158,12 @@ class ScenarioStore:
         """Store several scenarios in one transaction (a sweep's points); each counts against
         the ``quota``."""
         with self.db.write() as s:
-            self.within_quota(s, owner, quota, len(news))
+            self.within_quota(s, owner, quota, len(news), sum(n.satellite_samples for n in news))
             return [self.insert(s, new, owner) for new in news]
 
-    def within_quota(self, s: Session, owner: str | None, quota: Quota | None, n: int) -> None:
+    def within_quota(
+        self, s: Session, owner: str | None, quota: Quota | None, n: int, work: int = 0
+    ) -> None:
         """Raise :class:`QuotaExceeded` unless ``n`` more scenarios fit the owner's quota. On
         PostgreSQL a transaction-scoped advisory lock per owner serialises the check and the
         insert of concurrent requests; SQLite's write transaction already does."""
@@ -168,11 +172,11 @@ class ScenarioStore:
         if self.db.is_postgres:
             s.execute(text("SELECT pg_advisory_xact_lock(hashtext(:owner))"), {"owner": owner})
         since = now_utc() - timedelta(seconds=60.0)
-        active = s.scalar(
-            select(func.count())
-            .select_from(Scenario)
-            .where(Scenario.owner == owner, Scenario.status.in_(ACTIVE))
-        )
+        active, active_work = s.execute(
+            select(func.count(), func.coalesce(func.sum(Scenario.satellite_samples), 0)).where(
+                Scenario.owner == owner, Scenario.status.in_(ACTIVE)
+            )
+        ).one()
         recent, oldest = s.execute(
             select(func.count(), func.min(Scenario.created_at)).where(
                 Scenario.owner == owner, Scenario.created_at >= since
@@ -183,6 +187,14 @@ class ScenarioStore:
                 "Too many active scenarios",
                 f"this key has {active} queued or running scenarios and asks for {n} more; "
                 f"the limit is {quota.max_active}: wait for some to finish",
+                30,
+            )
+        if active_work + work > quota.max_active_work:
+            raise QuotaExceeded(
+                "Too much active work",
+                f"this key's queued and running scenarios ask for {active_work} "
+                f"satellite-samples and this request for {work} more; the limit is "
+                f"{quota.max_active_work}: wait for some to finish",
                 30,
             )
         if recent + n > quota.per_minute:
@@ -228,6 +240,7 @@ class ScenarioStore:
             progress=0.0,
             spec=new.spec,
             satellite_keys=keys,
+            satellite_samples=new.satellite_samples,
             software_version=new.software_version,
             data_manifest=new.data_manifest,
             created_at=now,

@@ -51,7 +51,8 @@ class SweepStore:
                     existing = self._idempotent(s, owner, *idempotency)
                     if existing is not None:
                         return existing, False
-                scenarios.within_quota(s, owner, quota, len(points))
+                work = sum(new.satellite_samples for _, new in points)
+                scenarios.within_quota(s, owner, quota, len(points), work)
                 made = [scenarios.insert(s, new, owner) for _, new in points]
                 sweep = Sweep(
                     id=str(uuid.uuid4()),

@@ -6,6 +6,7 @@ from datetime import UTC, datetime
 
 from sqlalchemy import (
     JSON,
+    BigInteger,
     Boolean,
     DateTime,
     Float,
@@ -66,6 +67,8 @@ class Scenario(Base):
     error: Mapped[str | None] = mapped_column(Text, nullable=True)
     spec: Mapped[dict] = mapped_column(JSON)
     satellite_keys: Mapped[list] = mapped_column(JSON)
+    # satellites × samples: the work it asks for (the per-key bound on active work adds it up)
+    satellite_samples: Mapped[int] = mapped_column(BigInteger, default=0, server_default="0")
     software_version: Mapped[str] = mapped_column(String(32))
     data_manifest: Mapped[list] = mapped_column(JSON)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime(), index=True)

@@ -214,3 +214,36 @@ def test_concurrent_posts_cannot_pass_the_active_limit_together(secured):
     assert codes.count(202) == 20 and codes.count(429) == 30
     listed = client.get("/v1/scenarios", params={"limit": 100}, headers=alice).json()["data"]
     assert len(listed) == 20
+
+
+def test_active_work_per_key_is_bounded(secured):
+    client, settings, keys = secured
+    _limited(client, settings, max_active_satellite_samples_per_key=1000)
+    alice = _auth(keys["alice"])
+    small = small_scenario()  # 4 satellites × 120 samples = 480
+    assert client.post("/v1/scenarios", json=small, headers=alice).status_code == 202
+    assert client.post("/v1/scenarios", json=small, headers=alice).status_code == 202
+    r = client.post("/v1/scenarios", json=small, headers=alice)  # 960 + 480 > 1000
+    assert r.status_code == 429 and r.json()["title"] == "Too much active work"
+    assert client.post("/v1/scenarios", json=small, headers=_auth(keys["bob"])).status_code == 202
+
+
+def test_accepting_a_scenario_does_not_slow_down_with_a_queued_backlog(client):
+    import time
+
+    def timed_post(k: int) -> float:
+        body = small_scenario(satellites=1)
+        body["overrides"]["name"] = f"probe {k}"
+        t0 = time.perf_counter()
+        assert client.post("/v1/scenarios", json=body).status_code == 202
+        return time.perf_counter() - t0
+
+    baseline = min(timed_post(k) for k in range(5))
+    grid = {"link.transmit_power_w": [10.0 * k for k in range(1, 201)]}  # 200 queued scenarios
+    base = small_scenario(satellites=40)
+    assert (
+        client.post("/v1/sweeps", json={"name": "backlog", "base": base, "grid": grid}).status_code
+        == 202
+    )
+    with_backlog = min(timed_post(k) for k in range(5, 10))
+    assert with_backlog < 5 * baseline  # no scan of the backlog (it was 50× before)
