@@ -19,6 +19,7 @@ from sqlalchemy import Select, delete, func, select, text, tuple_, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session, defer
 
+from service.store import oem_texts
 from service.store.database import Database
 from service.store.db import now_utc
 from service.store.errors import IdempotencyConflict, QuotaExceeded, ScenarioNotFound
@@ -238,7 +239,7 @@ class ScenarioStore:
             status="queued",
             stage="queued",
             progress=0.0,
-            spec=new.spec,
+            spec=oem_texts.stow(s, new.spec),
             satellite_keys=keys,
             satellite_samples=new.satellite_samples,
             software_version=new.software_version,
@@ -257,6 +258,8 @@ class ScenarioStore:
             ).first()
             if scenario is None:
                 raise ScenarioNotFound(scenario_id)
+            s.expunge(scenario)  # the spec handed out holds the OEM texts, not their references
+            oem_texts.hydrate(s, [scenario.spec])
             return scenario
 
     def page(
@@ -322,7 +325,9 @@ class ScenarioStore:
             rows = s.execute(
                 select(Scenario.id, Scenario.spec).where(Scenario.id.in_(scenario_ids))
             ).all()
-        return {r.id: r.spec for r in rows}
+            specs = {r.id: dict(r.spec) for r in rows}
+            oem_texts.hydrate(s, list(specs.values()))
+        return specs
 
     def record_progress(self, updates: list[ProgressUpdate]) -> None:
         """Apply the dispatcher's progress to scenarios that are still live (one transaction)."""

@@ -25,6 +25,7 @@ __all__ = [
     "Base",
     "EphemerisEntry",
     "IdempotencyRecord",
+    "OemText",
     "Result",
     "Scenario",
     "SeriesChunk",
@@ -150,6 +151,16 @@ class IdempotencyRecord(Base):
         ForeignKey("sweeps.id", ondelete="CASCADE", name="fk_idempotency_keys_sweep_id"),
         nullable=True,
     )
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+
+
+class OemText(Base):
+    """An uploaded OEM file, once, by the SHA-256 of its text (specs hold references)."""
+
+    __tablename__ = "oem_texts"
+
+    sha256: Mapped[str] = mapped_column(String(64), primary_key=True)
+    text: Mapped[str] = mapped_column(Text)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())
 
 

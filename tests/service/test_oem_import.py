@@ -4,6 +4,8 @@ refused with 422 naming the line or keyword."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -132,3 +134,22 @@ def test_timeout_applies_to_an_oem_task(client, settings):
     run_until_idle(settings.model_copy(update={"task_timeout_s": 1e-6}))
     status = client.get(f"/v1/scenarios/{r.json()['id']}").json()
     assert status["status"] == "failed" and "timed out" in status["error"]
+
+
+def test_a_sweep_over_an_uploaded_oem_stores_its_text_once(client, settings, store):
+    from sqlalchemy import func, select
+
+    from service.store.tables import OemText, Scenario
+
+    text = _oem()
+    grid = {"link.transmit_power_w": [250.0, 500.0, 1000.0, 2000.0, 4000.0]}
+    r = client.post("/v1/sweeps", json={"name": "oem", "base": _oem_body(text), "grid": grid})
+    assert r.status_code == 202, r.text
+    with store.db.read() as s:
+        assert s.scalar(select(func.count()).select_from(OemText)) == 1
+        stored = s.scalars(select(Scenario.spec)).all()
+    assert all(len(json.dumps(spec)) < 2000 for spec in stored)  # references, not texts
+    sid = r.json()["points"][0]["scenario_id"]
+    assert client.get(f"/v1/scenarios/{sid}").json()["spec"]["satellites"]["oem"] == [text]
+    run_until_idle(settings)
+    assert client.get(f"/v1/sweeps/{r.json()['id']}").json()["status"] == "succeeded"

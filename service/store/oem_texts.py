@@ -1,0 +1,73 @@
+"""Uploaded OEM texts, stored once by content hash.
+
+A scenario's stored spec names its OEM files as ``"oem-sha256:<hex>"`` references (no OEM
+text can begin so: the standard's first line is ``CCSDS_OEM_VERS``); the texts live once in
+``oem_texts``, so the points of a sweep over an uploaded fleet share one copy. The store puts
+the texts back into every spec it hands out.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.dialects.postgresql import insert as postgresql_insert
+from sqlalchemy.dialects.sqlite import insert as sqlite_insert
+from sqlalchemy.orm import Session
+
+from service.store.db import now_utc
+from service.store.tables import OemText
+
+__all__ = ["REF_PREFIX", "hydrate", "stow"]
+
+REF_PREFIX = "oem-sha256:"
+
+
+def _texts(spec: dict[str, Any]) -> list[str] | None:
+    return (spec.get("satellites") or {}).get("oem")
+
+
+def stow(s: Session, spec: dict[str, Any]) -> dict[str, Any]:
+    """The spec with its OEM texts replaced by references, the texts inserted (once)."""
+    texts = _texts(spec)
+    if not texts:
+        return spec
+    refs, rows = [], {}
+    for text in texts:
+        digest = hashlib.sha256(text.encode()).hexdigest()
+        refs.append(REF_PREFIX + digest)
+        rows[digest] = {"sha256": digest, "text": text, "created_at": now_utc()}
+    insert = postgresql_insert if s.bind.dialect.name == "postgresql" else sqlite_insert
+    s.execute(
+        insert(OemText).on_conflict_do_nothing(index_elements=["sha256"]), list(rows.values())
+    )
+    stowed = copy.copy(spec)
+    stowed["satellites"] = {**spec["satellites"], "oem": refs}
+    return stowed
+
+
+def hydrate(s: Session, specs: list[dict[str, Any]]) -> None:
+    """Put the OEM texts back into these stored specs (in place), one query for them all."""
+    wanted = {
+        ref.removeprefix(REF_PREFIX)
+        for spec in specs
+        for ref in _texts(spec) or []
+        if ref.startswith(REF_PREFIX)
+    }
+    if not wanted:
+        return
+    texts = dict(
+        s.execute(select(OemText.sha256, OemText.text).where(OemText.sha256.in_(wanted))).all()
+    )
+    for spec in specs:
+        refs = _texts(spec)
+        if refs:
+            spec["satellites"] = {
+                **spec["satellites"],
+                "oem": [
+                    texts[r.removeprefix(REF_PREFIX)] if r.startswith(REF_PREFIX) else r
+                    for r in refs
+                ],
+            }
