@@ -189,7 +189,7 @@ paths:
       tags:
       - results
       summary: Get Summary
-      description: 'The metrics of DESIGN.md §5: access, handovers, per-panel power and efficiency.'
+      description: 'The summary metrics (docs/metrics.md): access, handovers, per-panel power and efficiency.'
       operationId: get_summary_v1_scenarios__scenario_id__summary_get
       parameters:
       - name: scenario_id
@@ -1960,7 +1960,7 @@ components:
       - handovers
       - panels
       title: SummaryPublic
-      description: DESIGN.md §5 metrics (fractions, not percent).
+      description: The summary metrics of docs/metrics.md (fractions, not percent).
       examples:
       - access:
           access_rate: 1.0

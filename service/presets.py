@@ -1,4 +1,4 @@
-"""The study's constellations as full scenario specs (DESIGN.md §5 names).
+"""The study's constellations as full scenario specs (docs/physics.md §2).
 
 Elements in MOON_J2000_EQ, epoch 2025-01-01T00:00:00Z, 39,360 samples at 60 s, rover at 90° S
 in MOON_ME, the brief's link, the default force model (GRGM1200A 100×100, Earth, Sun, SRP).

@@ -1,4 +1,4 @@
-"""The scenario spec: the one contract of the CLI, the API and the workers (DESIGN.md §4.1).
+"""The scenario spec: the one contract of the CLI, the API and the workers (docs/physics.md).
 
 Pydantic v2 models. Every field carries its unit in its name, a default where the study gives
 one, and bounds; unknown fields are refused, so a typo never passes silently. Angles are in

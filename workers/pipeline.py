@@ -186,7 +186,7 @@ def _ephemeris_of(
 
 @dataclass
 class AnalysisResult:
-    """Summary (DESIGN.md §5), time series columns and visibility windows of one run."""
+    """Summary (docs/metrics.md), time series columns and visibility windows of one run."""
 
     summary: dict
     series: dict[str, np.ndarray]

@@ -126,7 +126,7 @@ class InitialisationPublic(BaseModel):
 
 
 class SummaryPublic(BaseModel):
-    """DESIGN.md §5 metrics (fractions, not percent)."""
+    """The summary metrics of docs/metrics.md (fractions, not percent)."""
 
     model_config = ConfigDict(
         json_schema_extra={

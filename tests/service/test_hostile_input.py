@@ -218,3 +218,32 @@ def test_projected_panel_power_in_chunks_equals_all_at_once(monkeypatch):
     whole = link.capture_fraction(w, 1.0, psi, "projected")
     monkeypatch.setattr(link, "PROJECTED_CHUNK", 333)
     assert np.array_equal(link.capture_fraction(w, 1.0, psi, "projected"), whole)
+
+
+def test_an_oem_upload_is_parsed_once_per_submission(client, monkeypatch):
+    from tests.service.test_oem_import import _oem, _oem_body
+    from workers.astro import oem
+
+    parses = []
+    original = oem.parse_oem
+    monkeypatch.setattr(oem, "parse_oem", lambda *a, **k: parses.append(1) or original(*a, **k))
+    oem._objects.cache_clear()
+    r = client.post("/v1/scenarios", json=_oem_body(_oem(records=61), samples=60))
+    assert r.status_code == 202 and len(parses) == 1  # validation, count and keys share it
+
+
+def test_a_full_window_plot_costs_about_what_a_short_one_does(client, settings):
+    import time
+
+    body = small_scenario(satellites=2, samples=50_000)
+    sid = client.post("/v1/scenarios", json=body).json()["id"]
+    run_until_idle(settings)
+
+    def timed(params: dict) -> float:
+        t0 = time.perf_counter()
+        assert client.get(f"/v1/scenarios/{sid}/plots/visibility.svg", params=params).is_success
+        return time.perf_counter() - t0
+
+    short = timed({"end": "2025-01-01T12:00:00Z"})
+    full = timed({})  # 50,000 samples: drawn per pixel column, so not 70 × the 720-sample one
+    assert full < 10 * short

@@ -1,6 +1,6 @@
 """Named reference frames and typed rotations between them.
 
-Frames (DESIGN.md §3):
+Frames (README: Physics, frames and data):
 
 * ``MOON_ICRF``: Moon-centred, ICRF axes; the integration frame.
 * ``MOON_J2000_EQ``: Moon-centred inertial, z along the lunar pole of the IAU/WGCCRE 2009 model

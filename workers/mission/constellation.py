@@ -3,7 +3,7 @@
 All return an :class:`ElementSet` of osculating elements (km, rad) in one named inertial frame;
 satellites are numbered 1…K in the order of the rows.
 
-* Study layout (BRIEF.md §2): K satellites at true anomalies 0, Δν, 2Δν, …; satellite k
+* Study layout (docs/physics.md §2): K satellites at true anomalies 0, Δν, 2Δν, …; satellite k
   (1-based) in plane (k − 1) mod P, i.e. RAAN Ω[(k − 1) mod P].
 * Walker T/P/F (Walker 1984, JBIS 37, 559): P planes with RAAN spacing 360°/P (delta) or
   180°/P (star), T/P satellites per plane spaced 360°·P/T, and a phase offset of 360°·F/T per
@@ -51,7 +51,7 @@ def study_layout(
     i_rad: float,
     argp_rad: float,
 ) -> ElementSet:
-    """The study's constellation: round-robin planes, true anomaly k·Δν (BRIEF.md §2)."""
+    """The study's constellation: round-robin planes, true anomaly k·Δν (docs/physics.md §2)."""
     if count < 1 or not raan_rad:
         raise ValueError("a constellation needs at least one satellite and one plane")
     k = np.arange(count)

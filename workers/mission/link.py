@@ -1,4 +1,4 @@
-"""Gaussian-beam laser link (BRIEF.md §4): beam radius, captured power, panel models, jitter.
+"""Gaussian-beam laser link (docs/physics.md §4): beam radius, captured power, panel models, jitter.
 
 Optics in SI: ranges and lengths in m, powers in W, angles in rad.
 
@@ -51,7 +51,7 @@ class LinkParameters:
 
 
 def beam_radius_m(range_m: np.ndarray, waist_m: float, wavelength_m: float) -> np.ndarray:
-    """w(z) = w0·√(1 + (zλ/(π w0²))²) (m); BRIEF.md §4."""
+    """w(z) = w0·√(1 + (zλ/(π w0²))²) (m); docs/physics.md §4."""
     z = np.asarray(range_m, dtype=float)
     return waist_m * np.sqrt(1.0 + (z * wavelength_m / (np.pi * waist_m**2)) ** 2)
 

@@ -1,6 +1,6 @@
-"""Summary metrics of a run (DESIGN.md §5): access, handovers and per-panel power.
+"""Summary metrics of a run (docs/metrics.md): access, handovers and per-panel power.
 
-Averages run over all N samples with zero where no satellite is linked (BRIEF.md §4):
+Averages run over all N samples with zero where no satellite is linked (docs/physics.md §6):
 mean(P_H) = (1/N) Σ P_H[n]; energy = Σ P_H[n]·Δt/3600 (Wh). Efficiencies are fractions.
 ``min/max_efficiency_linked`` are taken over linked samples only (0 when never linked).
 """

@@ -1,6 +1,6 @@
 """Satellite selection: which visible satellite beams at each sample.
 
-* ``min_range`` — the study's SSM (BRIEF.md §5): the visible satellite of shortest range;
+* ``min_range`` — the study's SSM (docs/physics.md §5): the visible satellite of shortest range;
 * ``max_power`` — the visible satellite that delivers the most power to a chosen panel;
 * hysteresis ``min_dwell_s`` — once linked, keep the current satellite until the link has
   lasted ``min_dwell_s`` (unless it is lost), then re-select; 0 reproduces the pure rule.

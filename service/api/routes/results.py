@@ -66,7 +66,7 @@ def _succeeded_window(
     responses={409: {"description": "scenario not finished (problem+json)"}},
 )
 def get_summary(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> SummaryPublic:
-    """The metrics of DESIGN.md §5: access, handovers, per-panel power and efficiency."""
+    """The summary metrics (docs/metrics.md): access, handovers, per-panel power and efficiency."""
     store.scenarios.get(scenario_id, principal.owner_filter)
     summary, _ = store.results.summary(scenario_id)
     return SummaryPublic.model_validate(summary)
