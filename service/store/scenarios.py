@@ -16,13 +16,13 @@ from datetime import datetime, timedelta
 from typing import Any
 
 from sqlalchemy import Select, delete, func, select, text, tuple_, update
-from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session, defer
 
 from service.store import oem_texts
 from service.store.database import Database
 from service.store.db import now_utc
-from service.store.errors import IdempotencyConflict, QuotaExceeded, ScenarioNotFound
+from service.store.errors import QuotaExceeded, ScenarioNotFound
+from service.store.idempotency import create_once, made_under
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario
 
 __all__ = [
@@ -125,33 +125,14 @@ class ScenarioStore:
         returns the scenario it created (created False); the same key with another body
         raises :class:`IdempotencyConflict`.
         """
-        try:
-            with self.db.write() as s:
-                if idempotency is not None:
-                    existing = self._idempotent(s, owner, *idempotency)
-                    if existing is not None:
-                        return existing, False
-                self.within_quota(s, owner, quota, 1, new.satellite_samples)
-                scenario = self.insert(s, new, owner)
-                if idempotency is not None:
-                    s.add(
-                        IdempotencyRecord(
-                            owner=owner or "",
-                            key=idempotency[0],
-                            request_sha256=idempotency[1],
-                            scenario_id=scenario.id,
-                            created_at=now_utc(),
-                        )
-                    )
-                return scenario, True
-        except IntegrityError:  # the same key raced in from another request: answer as it did
-            if idempotency is None:
-                raise
-            with self.db.read() as s:
-                existing = self._idempotent(s, owner, *idempotency)
-            if existing is None:
-                raise
-            return existing, False
+
+        def make(s: Session) -> Scenario:
+            self.within_quota(s, owner, quota, 1, new.satellite_samples)
+            return self.insert(s, new, owner)
+
+        return create_once(
+            self.db, owner, idempotency, self._idempotent, make, lambda sc: {"scenario_id": sc.id}
+        )
 
     def create_many(
         self, news: list[NewScenario], *, owner: str | None, quota: Quota | None = None
@@ -215,12 +196,7 @@ class ScenarioStore:
     def _idempotent(
         self, s: Session, owner: str | None, key: str, body_sha256: str
     ) -> Scenario | None:
-        record = s.get(IdempotencyRecord, (owner or "", key))
-        if record is None:
-            return None
-        if record.request_sha256 != body_sha256 or record.scenario_id is None:
-            raise IdempotencyConflict(key)
-        return s.get(Scenario, record.scenario_id)
+        return made_under(s, owner, key, body_sha256, Scenario, "scenario_id")
 
     def insert(self, s: Session, new: NewScenario, owner: str | None) -> Scenario:
         """Add one queued scenario inside the caller's transaction."""

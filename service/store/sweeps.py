@@ -5,14 +5,14 @@ from __future__ import annotations
 import uuid
 
 from sqlalchemy import select
-from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service.store.database import Database
 from service.store.db import now_utc
-from service.store.errors import IdempotencyConflict, StoreError
+from service.store.errors import StoreError
+from service.store.idempotency import create_once, made_under
 from service.store.scenarios import NewScenario, Quota, ScenarioStore
-from service.store.tables import IdempotencyRecord, Scenario, Sweep
+from service.store.tables import Scenario, Sweep
 
 __all__ = ["SweepNotFound", "SweepStore"]
 
@@ -45,57 +45,31 @@ class SweepStore:
         transaction, every point counted against ``quota``; returns (sweep, created). With
         ``idempotency = (key, body_sha256)`` a repeat returns the sweep the first request
         made; the same key with another body raises :class:`IdempotencyConflict`."""
-        try:
-            with self.db.write() as s:
-                if idempotency is not None:
-                    existing = self._idempotent(s, owner, *idempotency)
-                    if existing is not None:
-                        return existing, False
-                work = sum(new.satellite_samples for _, new in points)
-                scenarios.within_quota(s, owner, quota, len(points), work)
-                made = [scenarios.insert(s, new, owner) for _, new in points]
-                sweep = Sweep(
-                    id=str(uuid.uuid4()),
-                    owner=owner,
-                    name=name,
-                    base=base,
-                    parameters=parameters,
-                    points=[
-                        {"values": values, "scenario_id": sc.id}
-                        for (values, _), sc in zip(points, made, strict=True)
-                    ],
-                    created_at=now_utc(),
-                )
-                s.add(sweep)
-                s.flush()
-                if idempotency is not None:
-                    s.add(
-                        IdempotencyRecord(
-                            owner=owner or "",
-                            key=idempotency[0],
-                            request_sha256=idempotency[1],
-                            sweep_id=sweep.id,
-                            created_at=now_utc(),
-                        )
-                    )
-                return sweep, True
-        except IntegrityError:  # the same key raced in: answer as that request did
-            if idempotency is None:
-                raise
-            with self.db.read() as s:
-                existing = self._idempotent(s, owner, *idempotency)
-            if existing is None:
-                raise
-            return existing, False
 
-    @staticmethod
-    def _idempotent(s: Session, owner: str | None, key: str, body_sha256: str) -> Sweep | None:
-        record = s.get(IdempotencyRecord, (owner or "", key))
-        if record is None:
-            return None
-        if record.request_sha256 != body_sha256 or record.sweep_id is None:
-            raise IdempotencyConflict(key)
-        return s.get(Sweep, record.sweep_id)
+        def make(s: Session) -> Sweep:
+            work = sum(new.satellite_samples for _, new in points)
+            scenarios.within_quota(s, owner, quota, len(points), work)
+            made = [scenarios.insert(s, new, owner) for _, new in points]
+            sweep = Sweep(
+                id=str(uuid.uuid4()),
+                owner=owner,
+                name=name,
+                base=base,
+                parameters=parameters,
+                points=[
+                    {"values": values, "scenario_id": sc.id}
+                    for (values, _), sc in zip(points, made, strict=True)
+                ],
+                created_at=now_utc(),
+            )
+            s.add(sweep)
+            s.flush()
+            return sweep
+
+        def find(s: Session, owner: str | None, key: str, body_sha256: str) -> Sweep | None:
+            return made_under(s, owner, key, body_sha256, Sweep, "sweep_id")
+
+        return create_once(self.db, owner, idempotency, find, make, lambda sw: {"sweep_id": sw.id})
 
     def get(self, sweep_id: str, owner: str | None = None) -> tuple[Sweep, dict[str, Scenario]]:
         """The sweep and its scenarios by id (another owner's sweep is not found)."""
