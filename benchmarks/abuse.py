@@ -15,14 +15,12 @@ samples with ``max_power`` selection on the ``projected`` panel model.
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import sys
 import tempfile
 import threading
 import time
 import tracemalloc
-from datetime import datetime, timedelta
 from pathlib import Path
 
 import httpx
@@ -30,38 +28,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from tests.service.oem_files import GM_MOON_KM3_S2, circular_oem
 from tests.service.processes import live_server, wait_for
-
-GM_MOON = 4902.800118
-
-
-def _stamp(offset_s: float) -> str:
-    return (datetime(2025, 1, 1) + timedelta(seconds=offset_s)).strftime("%Y-%m-%dT%H:%M:%S")
-
-
-def _oem(objects: int, records: int, step_s: float = 60.0) -> str:
-    """Circular polar orbits sampled every ``step_s`` from 2025-01-01, as one OEM text."""
-    r_km = 1837.4
-    v, n = math.sqrt(GM_MOON / r_km), math.sqrt(GM_MOON / r_km**3)
-    lines = ["CCSDS_OEM_VERS = 2.0", "CREATION_DATE = 2025-01-01T00:00:00", "ORIGINATOR = BENCH"]
-    for k in range(objects):
-        lines += [
-            "META_START",
-            f"OBJECT_NAME = S{k}",
-            f"OBJECT_ID = S{k}",
-            "CENTER_NAME = MOON",
-            "REF_FRAME = ICRF",
-            "TIME_SYSTEM = TDB",
-            "START_TIME = 2025-01-01T00:00:00",
-            f"STOP_TIME = {_stamp((records - 1) * step_s)}",
-            "META_STOP",
-        ]
-        for m in range(records):
-            t = m * step_s
-            c, s = math.cos(n * t + k), math.sin(n * t + k)
-            stamp = _stamp(t)
-            lines.append(f"{stamp} {r_km * c:.6f} 0 {r_km * s:.6f} {-v * s:.9f} 0 {v * c:.9f}")
-    return "\n".join(lines) + "\n"
 
 
 def _pct(values: list[float], q: float) -> float:
@@ -106,16 +74,24 @@ def _abuse(base: str, sid: str, report: list[str]) -> None:
             {"name": "abuse", "base": base_spec, "grid": sweep_points},
         ),
         (
-            "3.8 MB OEM (1 object, 39,000 records)",
+            "3.8 MB OEM (1 object, 52,000 records)",
             "post",
             "/v1/scenarios",
-            {"name": "big oem", "samples": 1440, "satellites": {"oem": [_oem(1, 39000)]}},
+            {
+                "name": "big oem",
+                "samples": 1440,
+                "satellites": {"oem": [circular_oem(1, 52000, time_system="TDB")]},
+            },
         ),
         (
             "OEM of 8000 objects",
             "post",
             "/v1/scenarios",
-            {"name": "many", "samples": 2, "satellites": {"oem": [_oem(8000, 2)]}},
+            {
+                "name": "many",
+                "samples": 2,
+                "satellites": {"oem": [circular_oem(8000, 2, phase_step_rad=1.0)]},
+            },
         ),
         (
             "full-window visibility SVG (150,000 samples)",
@@ -152,7 +128,7 @@ def _analysis_peak() -> str:
     t = grid_of(spec).t_tdb_s
     s0 = satellite_states(spec)
     r0 = np.linalg.norm(s0[:, :3], axis=1)
-    n = np.sqrt(GM_MOON / r0**3)
+    n = np.sqrt(GM_MOON_KM3_S2 / r0**3)
     e1 = s0[:, :3] / r0[:, None]
     e2 = s0[:, 3:] / np.linalg.norm(s0[:, 3:], axis=1)[:, None]
     angle = n[:, None] * (t - t[0])[None, :]

@@ -221,14 +221,15 @@ def test_projected_panel_power_in_chunks_equals_all_at_once(monkeypatch):
 
 
 def test_an_oem_upload_is_parsed_once_per_submission(client, monkeypatch):
-    from tests.service.test_oem_import import _oem, _oem_body
+    from tests.service.oem_files import circular_oem
+    from tests.service.test_oem_import import _oem_body
     from workers.astro import oem
 
     parses = []
     original = oem.parse_oem
     monkeypatch.setattr(oem, "parse_oem", lambda *a, **k: parses.append(1) or original(*a, **k))
     oem._objects.cache_clear()
-    r = client.post("/v1/scenarios", json=_oem_body(_oem(records=61), samples=60))
+    r = client.post("/v1/scenarios", json=_oem_body(circular_oem(records=61), samples=60))
     assert r.status_code == 202 and len(parses) == 1  # validation, count and keys share it
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from tests.service.conftest import small_scenario
+from tests.service.oem_files import circular_oem
 from tests.service.running import run_until_idle
 
 MM_KM = 1e-6
@@ -62,64 +63,32 @@ def test_bad_oem_uploads_are_422_naming_the_line_or_key(client):
     assert r.status_code == 422 and "satellites.oem[0] line 1" in r.json()["detail"]
 
 
-def _oem(
-    degree: str = "7", epoch_suffix: str = "", objects: int = 1, radius_km=1837.4, records=121
-) -> str:
-    """A small OEM: ``objects`` satellites on one circular polar orbit sampled every 60 s."""
-    import math
-
-    gm = 4902.800118
-    v = math.sqrt(gm / radius_km)
-    n = v / radius_km
-    lines = ["CCSDS_OEM_VERS = 2.0", "CREATION_DATE = 2025-01-01T00:00:00", "ORIGINATOR = TEST"]
-    for k in range(objects):
-        lines += [
-            "META_START",
-            f"OBJECT_NAME = SAT{k}",
-            f"OBJECT_ID = SAT{k}",
-            "CENTER_NAME = MOON",
-            "REF_FRAME = ICRF",
-            "TIME_SYSTEM = UTC",
-            "START_TIME = 2025-01-01T00:00:00",
-            "STOP_TIME = 2025-01-01T02:00:00",
-            "INTERPOLATION = LAGRANGE",
-            f"INTERPOLATION_DEGREE = {degree}",
-            "META_STOP",
-        ]
-        for m in range(records):
-            t = 60.0 * m
-            c, s = math.cos(n * t), math.sin(n * t)
-            stamp = f"2025-01-01T{m // 60:02d}:{m % 60:02d}:00{epoch_suffix}"
-            lines.append(
-                f"{stamp} {radius_km * c:.6f} 0 {radius_km * s:.6f} {-v * s:.9f} 0 {v * c:.9f}"
-            )
-    return "\n".join(lines) + "\n"
-
-
 def _oem_body(text: str, samples: int = 120) -> dict:
     return {"name": "oem", "samples": samples, "satellites": {"oem": [text]}}
 
 
 @pytest.mark.parametrize("degree", ["1000000000", "-1", "0", "16"])
 def test_oem_interpolation_degree_outside_1_to_15_is_refused(client, degree):
-    r = client.post("/v1/scenarios", json=_oem_body(_oem(degree=degree)))
+    r = client.post("/v1/scenarios", json=_oem_body(circular_oem(degree=degree)))
     assert r.status_code == 422
     assert f"INTERPOLATION_DEGREE must be within [1, 15], got {int(degree)}" in r.json()["detail"]
 
 
 def test_oem_epoch_with_a_zone_offset_is_refused(client):
-    r = client.post("/v1/scenarios", json=_oem_body(_oem(epoch_suffix="+05:00")))
+    r = client.post("/v1/scenarios", json=_oem_body(circular_oem(epoch_suffix="+05:00")))
     assert r.status_code == 422 and "carries a zone offset" in r.json()["detail"]
 
 
 def test_more_oem_objects_than_the_satellite_cap_are_refused(client):
-    r = client.post("/v1/scenarios", json=_oem_body(_oem(objects=1001, records=2), samples=2))
+    r = client.post(
+        "/v1/scenarios", json=_oem_body(circular_oem(objects=1001, records=2), samples=2)
+    )
     assert r.status_code == 422
     assert "1001 OEM objects: at most 1000 satellites" in r.json()["detail"]
 
 
 def test_a_satellite_inside_the_moon_fails_its_scenario_naming_it(client, settings):
-    r = client.post("/v1/scenarios", json=_oem_body(_oem(radius_km=100.0)))
+    r = client.post("/v1/scenarios", json=_oem_body(circular_oem(radius_km=100.0)))
     assert r.status_code == 202, r.text
     run_until_idle(settings)
     status = client.get(f"/v1/scenarios/{r.json()['id']}").json()
@@ -130,7 +99,7 @@ def test_a_satellite_inside_the_moon_fails_its_scenario_naming_it(client, settin
 
 
 def test_timeout_applies_to_an_oem_task(client, settings):
-    r = client.post("/v1/scenarios", json=_oem_body(_oem()))
+    r = client.post("/v1/scenarios", json=_oem_body(circular_oem()))
     run_until_idle(settings.model_copy(update={"task_timeout_s": 1e-6}))
     status = client.get(f"/v1/scenarios/{r.json()['id']}").json()
     assert status["status"] == "failed" and "timed out" in status["error"]
@@ -141,7 +110,7 @@ def test_a_sweep_over_an_uploaded_oem_stores_its_text_once(client, settings, sto
 
     from service.store.tables import OemText, Scenario
 
-    text = _oem()
+    text = circular_oem()
     grid = {"link.transmit_power_w": [250.0, 500.0, 1000.0, 2000.0, 4000.0]}
     r = client.post("/v1/sweeps", json={"name": "oem", "base": _oem_body(text), "grid": grid})
     assert r.status_code == 202, r.text
