@@ -11,6 +11,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from service.api.errors import install_handlers, problem
 from service.api.metrics import Metrics, MetricsMiddleware
+from service.api.renderer import Renderer
 from service.api.routes import designs, health, presets, results, scenarios, sweeps, ui
 from service.settings import Settings, get_settings
 from service.store import Store
@@ -82,12 +83,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             upgrade(settings.database_url)
         app.state.store = Store(settings)
         yield
+        app.state.renderer.close()
         app.state.store.close()
 
     app = FastAPIOffline(
         title="LunarBeam", version=SOFTWARE_VERSION, description=DESCRIPTION, lifespan=lifespan
     )
     app.state.metrics = Metrics()
+    app.state.renderer = Renderer()
     app.dependency_overrides[get_settings] = lambda: settings
     install_handlers(app)
     for router in (

@@ -256,6 +256,7 @@ _RENDERED = _RenderCache(64 * 1024**2)
 def get_plot(
     scenario_id: str,
     plot: str,
+    request: Request,
     store: StoreDep,
     principal: PrincipalDep,
     start: Annotated[datetime | None, Query(description="first instant, UTC")] = None,
@@ -298,7 +299,8 @@ def get_plot(
         else []
     )
     times = sample_times_iso(spec["epoch"], spec["step_s"], first, stop, 1)
-    image = plots.render(
+    image = request.app.state.renderer(
+        "render",
         name,
         ext,
         times,

@@ -223,13 +223,12 @@ def get_sweep(
 def get_sweep_plot(
     sweep_id: str,
     ext: str,
+    request: Request,
     store: StoreDep,
     principal: PrincipalDep,
     metric: Annotated[str, Query(max_length=100)] = "tracking.mean_efficiency",
 ) -> Response:
     """One metric against the first swept parameter, one line per value of the second."""
-    from service.plots import render_sweep
-
     if ext not in ("png", "svg"):
         raise ProblemError(404, "Plot not found", "the sweep plot is plot.png or plot.svg")
     table = sweep_table(store, sweep_id, principal.owner_filter)
@@ -241,5 +240,6 @@ def get_sweep_plot(
             f"no finished point has the metric {metric!r}",
         )
     names = [p["path"] for p in table.parameters]
-    image = render_sweep(ext, metric, names, [(p.values, p.metrics[metric]) for p in done])
+    points = [(p.values, p.metrics[metric]) for p in done]
+    image = request.app.state.renderer("render_sweep", ext, metric, names, points)
     return Response(image, media_type="image/png" if ext == "png" else "image/svg+xml")
