@@ -1435,7 +1435,11 @@ components:
       title: Satellites
       description: 'Exactly one of ``elements``, ``constellation`` or ``oem`` (CCSDS OEM 2.0 KVN texts,
 
-        one satellite per OBJECT_ID in order of first appearance; no propagation is done).'
+        one satellite per OBJECT_ID in order of first appearance; no propagation is done). The
+
+        texts are parsed by :func:`service.submission.check_uploads`, not here: model validation
+
+        of a request body runs on the API''s event loop, and a large file must not stall it.'
     ScenarioAccepted:
       properties:
         id:

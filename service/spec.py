@@ -10,7 +10,7 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 __all__ = [
     "MAX_SAMPLES",
@@ -106,7 +106,9 @@ Constellation = Annotated[StudyConstellation | WalkerConstellation, Field(discri
 
 class Satellites(_Model):
     """Exactly one of ``elements``, ``constellation`` or ``oem`` (CCSDS OEM 2.0 KVN texts,
-    one satellite per OBJECT_ID in order of first appearance; no propagation is done)."""
+    one satellite per OBJECT_ID in order of first appearance; no propagation is done). The
+    texts are parsed by :func:`service.submission.check_uploads`, not here: model validation
+    of a request body runs on the API's event loop, and a large file must not stall it."""
 
     elements: list[ElementsSpec] | None = Field(None, min_length=1, max_length=MAX_SATELLITES)
     constellation: Constellation | None = None
@@ -121,19 +123,6 @@ class Satellites(_Model):
         description="osculating: the elements as given (the study's way); mean_rate: initial "
         "semi-major axes tuned so that every satellite keeps the nominal orbit's mean rate",
     )
-
-    @field_validator("oem")
-    @classmethod
-    def _parse_oem(cls, texts: list[str] | None) -> list[str] | None:
-        if texts is not None:
-            from workers.astro.oem import objects  # plain parsing, no compiled code
-
-            found = objects(texts)  # raises OemError (a ValueError) naming the line or keyword
-            if len(found) > MAX_SATELLITES:
-                raise ValueError(
-                    f"{len(found)} OEM objects: at most {MAX_SATELLITES} satellites per scenario"
-                )
-        return texts
 
     @model_validator(mode="after")
     def _exactly_one(self) -> Satellites:

@@ -13,13 +13,13 @@ from service.api.errors import ProblemError, validation_messages
 from service.api.schemas import PresetRequest
 from service.presets import PRESETS
 from service.settings import Settings
-from service.spec import MAX_NESTING, ScenarioSpec, merge_patch, nesting_depth
+from service.spec import MAX_NESTING, MAX_SATELLITES, ScenarioSpec, merge_patch, nesting_depth
 from service.store import ANONYMOUS, NewScenario, Principal, Quota, QuotaExceeded, Store
 from service.store.tables import Scenario
 from workers.astro.data import data_manifest
 from workers.satellites import SOFTWARE_VERSION, propagation_keys
 
-__all__ = ["quota_of", "quota_problems", "resolve_body", "submit"]
+__all__ = ["check_uploads", "quota_of", "quota_problems", "resolve_body", "submit"]
 
 log = logging.getLogger("lunarbeam.api")
 
@@ -52,9 +52,34 @@ def resolve_body(body: Any) -> ScenarioSpec:
             )
         body = merge_patch(PRESETS[request.preset], request.overrides)
     try:
-        return ScenarioSpec.model_validate(body)
+        spec = ScenarioSpec.model_validate(body)
     except ValidationError as exc:
         _raise_invalid(validation_messages(exc.errors()))
+    check_uploads(spec)
+    return spec
+
+
+def check_uploads(spec: ScenarioSpec) -> None:
+    """Parse the uploaded OEM texts (once: the parse is remembered for the satellite count and
+    the cache keys); 422 naming the file, line or keyword, or the object count over the cap."""
+    if spec.satellites.oem is None:
+        return
+    from workers.astro.oem import OemError, objects  # plain parsing, no compiled code
+
+    try:
+        found = objects(spec.satellites.oem)
+    except OemError as exc:
+        _raise_invalid([{"field": "satellites.oem", "message": str(exc)}])
+    if len(found) > MAX_SATELLITES:
+        _raise_invalid(
+            [
+                {
+                    "field": "satellites.oem",
+                    "message": f"{len(found)} OEM objects: at most {MAX_SATELLITES} satellites "
+                    "per scenario",
+                }
+            ]
+        )
 
 
 def _raise_invalid(messages: list[dict[str, str]]) -> None:
@@ -124,6 +149,7 @@ def submit(
     idempotency: tuple[str, str] | None = None,
 ) -> tuple[Scenario, bool]:
     """Store the scenario (or find the one this Idempotency-Key made); (scenario, created)."""
+    check_uploads(spec)
     check_limits(spec, settings)
     if idempotency is not None:
         existing = store.scenarios.find_idempotent(principal.key_id, *idempotency)
