@@ -21,15 +21,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-__all__ = ["PLOTS", "PLOT_FIELDS", "render"]
+__all__ = ["BUCKETS", "min_max_decimated", "render", "render_sweep"]
 
-PLOTS = ("power", "visibility", "access", "soc")
-PLOT_FIELDS = {
-    "power": ("tracking_harvested_power_w", "fixed_harvested_power_w"),
-    "visibility": ("selected_satellite",),
-    "access": ("visible_count",),
-    "soc": ("soc",),
-}
 _SIZE_IN, _DPI = (12.0, 6.0), 100
 _COLOURS = {"tracking": "#1f77b4", "fixed": "#d62728"}
 BUCKETS = 1200  # one per pixel column: what a 1200-pixel-wide plot can show

@@ -23,6 +23,7 @@ from service.api.schemas import (
     TimeseriesPublic,
 )
 from service.oem import tdb_iso, write_oem
+from service.plot_kinds import PLOT_FIELDS, PLOTS
 from service.store import EphemerisUnavailable, Principal, ResultsNotReady, Store
 from service.store.tables import Scenario
 from service.time_grid import sample_times_iso, samples_between, tdb_offsets
@@ -223,6 +224,7 @@ class _RenderCache:
     def __init__(self, max_bytes: int) -> None:
         self.max_bytes = max_bytes
         self.images: OrderedDict[tuple, bytes] = OrderedDict()
+        self.total_bytes = 0
         self.lock = threading.Lock()
 
     def get(self, key: tuple) -> bytes | None:
@@ -234,9 +236,11 @@ class _RenderCache:
 
     def put(self, key: tuple, image: bytes) -> None:
         with self.lock:
+            previous = self.images.pop(key, b"")
             self.images[key] = image
-            while sum(len(v) for v in self.images.values()) > self.max_bytes:
-                self.images.popitem(last=False)
+            self.total_bytes += len(image) - len(previous)
+            while self.total_bytes > self.max_bytes:
+                self.total_bytes -= len(self.images.popitem(last=False)[1])
 
 
 _RENDERED = _RenderCache(64 * 1024**2)
@@ -264,14 +268,12 @@ def get_plot(
 ) -> Response:
     """A plot of the results, 1200 × 600 px: ``power.png``, ``visibility.svg``, ``access.png``,
     ``soc.png`` (when a battery is modelled); ``start``/``end`` choose the window."""
-    from service import plots  # matplotlib loads only when a plot is asked for
-
     name, _, ext = plot.rpartition(".")
-    if name not in plots.PLOTS or ext not in ("png", "svg"):
+    if name not in PLOTS or ext not in ("png", "svg"):
         raise ProblemError(
             404,
             "Plot not found",
-            f"unknown plot {plot!r}; known: " + ", ".join(f"{p}.png|svg" for p in plots.PLOTS),
+            f"unknown plot {plot!r}; known: " + ", ".join(f"{p}.png|svg" for p in PLOTS),
         )
     scenario, first, stop = _succeeded_window(store, scenario_id, principal, start, end)
     media = "image/png" if ext == "png" else "image/svg+xml"
@@ -280,13 +282,12 @@ def get_plot(
         return Response(cached, media_type=media)
     spec = scenario.spec
     _, available = store.results.summary(scenario_id)
-    wanted = [f for f in plots.PLOT_FIELDS[name] if f in available]
+    wanted = [f for f in PLOT_FIELDS[name] if f in available]
     if not wanted:
         raise ProblemError(
             404,
             "Plot not available",
-            f"{name}: this scenario has no "
-            f"{' or '.join(plots.PLOT_FIELDS[name])} (no battery modelled?)",
+            f"{name}: this scenario has no {' or '.join(PLOT_FIELDS[name])} (no battery modelled?)",
         )
     series = store.results.series(scenario_id, wanted, first, stop, 1)
     windows = (
