@@ -35,7 +35,7 @@ def _progress_bar(label: str):
 
 
 def _load_spec(args: argparse.Namespace):
-    from service.api.errors import ProblemError
+    from service.problems import ProblemError
     from service.submission import resolve_body
 
     body = {"preset": args.preset} if args.preset else json.loads(Path(args.file).read_text())

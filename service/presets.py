@@ -8,9 +8,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from service.spec import ScenarioSpec
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-__all__ = ["PRESETS", "preset_body", "preset_spec"]
+from service.spec import MAX_NESTING, ScenarioSpec, nesting_depth
+
+__all__ = ["PRESETS", "PresetRequest", "preset_body", "preset_spec"]
 
 _PLANES = {
     "single": [0.0],
@@ -75,3 +77,26 @@ def preset_spec(name: str) -> ScenarioSpec:
     except KeyError:
         raise KeyError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
     return ScenarioSpec.model_validate(body)
+
+
+class PresetRequest(BaseModel):
+    """A preset by name, with an optional JSON Merge Patch (RFC 7396) applied to it."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        json_schema_extra={
+            "examples": [{"preset": "paper-40-quad", "overrides": {"samples": 1440}}]
+        },
+    )
+
+    preset: str = Field(description="one of GET /v1/presets")
+    overrides: dict[str, Any] = Field(
+        default_factory=dict, description="merge patch: objects merge, null removes a key"
+    )
+
+    @field_validator("overrides")
+    @classmethod
+    def _shallow(cls, overrides: dict[str, Any]) -> dict[str, Any]:
+        if nesting_depth(overrides) > MAX_NESTING:
+            raise ValueError(f"nests deeper than {MAX_NESTING} levels; no spec does")
+        return overrides

@@ -9,9 +9,8 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from service.api.errors import ProblemError, validation_messages
-from service.api.schemas import PresetRequest
-from service.presets import PRESETS
+from service.presets import PRESETS, PresetRequest
+from service.problems import ProblemError, raise_invalid, validation_messages
 from service.settings import Settings
 from service.spec import MAX_NESTING, MAX_SATELLITES, ScenarioSpec, merge_patch, nesting_depth
 from service.store import ANONYMOUS, NewScenario, Principal, Quota, QuotaExceeded, Store
@@ -43,7 +42,7 @@ def resolve_body(body: Any) -> ScenarioSpec:
         try:
             request = PresetRequest.model_validate(body)
         except ValidationError as exc:
-            _raise_invalid(validation_messages(exc.errors()))
+            raise_invalid(validation_messages(exc.errors()), "Invalid scenario")
         if request.preset not in PRESETS:
             raise ProblemError(
                 422,
@@ -54,7 +53,7 @@ def resolve_body(body: Any) -> ScenarioSpec:
     try:
         spec = ScenarioSpec.model_validate(body)
     except ValidationError as exc:
-        _raise_invalid(validation_messages(exc.errors()))
+        raise_invalid(validation_messages(exc.errors()), "Invalid scenario")
     check_uploads(spec)
     return spec
 
@@ -69,22 +68,18 @@ def check_uploads(spec: ScenarioSpec) -> None:
     try:
         found = objects(spec.satellites.oem)
     except OemError as exc:
-        _raise_invalid([{"field": "satellites.oem", "message": str(exc)}])
+        raise_invalid([{"field": "satellites.oem", "message": str(exc)}], "Invalid scenario")
     if len(found) > MAX_SATELLITES:
-        _raise_invalid(
+        raise_invalid(
             [
                 {
                     "field": "satellites.oem",
                     "message": f"{len(found)} OEM objects: at most {MAX_SATELLITES} satellites "
                     "per scenario",
                 }
-            ]
+            ],
+            "Invalid scenario",
         )
-
-
-def _raise_invalid(messages: list[dict[str, str]]) -> None:
-    detail = "; ".join(f"{m['field']}: {m['message']}" for m in messages[:10])
-    raise ProblemError(422, "Invalid scenario", detail, errors=messages)
 
 
 def check_limits(spec: ScenarioSpec, settings: Settings) -> None:

@@ -10,9 +10,12 @@ ephemerides, so a link-only sweep propagates each satellite once.
 from __future__ import annotations
 
 import itertools
+import re
 from typing import Any
 
-from service.api.errors import ProblemError
+from pydantic import BaseModel, Field, field_validator
+
+from service.problems import ProblemError
 from service.settings import Settings
 from service.spec import merge_patch
 from service.store import Principal, Store
@@ -24,9 +27,59 @@ from service.submission import (
     resolve_body,
 )
 
-__all__ = ["MAX_POINTS", "create_sweep", "metrics_row", "point_bodies", "submit_points"]
+__all__ = [
+    "MAX_POINTS",
+    "SPEC_PATH",
+    "SweepCreate",
+    "create_sweep",
+    "metrics_row",
+    "point_bodies",
+    "submit_points",
+]
 
 MAX_POINTS = 200
+SPEC_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,63}(\.[A-Za-z_][A-Za-z0-9_]{0,63}){0,7}")
+
+
+class SweepCreate(BaseModel):
+    """A base (full spec, or preset + overrides) and a grid: dotted spec path → values."""
+
+    model_config = {
+        "extra": "forbid",
+        "json_schema_extra": {
+            "examples": [
+                {
+                    "name": "power × aperture",
+                    "base": {"preset": "paper-40-quad"},
+                    "grid": {
+                        "link.transmit_power_w": [500, 1000, 2000],
+                        "link.tx_aperture_m": [0.2, 0.3],
+                    },
+                }
+            ]
+        },
+    }
+
+    name: str = Field("sweep", max_length=200)
+    base: dict[str, Any]
+    grid: dict[str, list[Any]] = Field(min_length=1, max_length=3)
+
+    @field_validator("grid")
+    @classmethod
+    def _bounded(cls, grid: dict[str, list[Any]]) -> dict[str, list[Any]]:
+        total = 1
+        for path, values in grid.items():
+            if path != "preset" and not SPEC_PATH.fullmatch(path):
+                raise ValueError(
+                    f"{path[:80]!r} is not a dotted spec path (up to 8 names of letters, digits "
+                    "and _, e.g. link.tx_aperture_m)"
+                )
+            if not values:
+                raise ValueError(f"{path}: give at least one value")
+            total *= len(values)
+        if total > MAX_POINTS:
+            raise ValueError(f"the grid has {total} points, more than the limit {MAX_POINTS}")
+        return grid
 
 
 def _nested(path: str, value: Any) -> dict:

@@ -12,28 +12,13 @@ from pydantic import ValidationError
 from sqlalchemy.exc import OperationalError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from service.problems import ProblemError, validation_messages
 from service.store import ResultsNotReady, StoreError
 
-__all__ = ["ProblemError", "install_handlers", "problem", "validation_messages"]
+__all__ = ["ProblemError", "install_handlers", "problem"]
 
 log = logging.getLogger("lunarbeam.api")
 PROBLEM = "application/problem+json"
-
-
-class ProblemError(Exception):
-    """Raise from a route to answer with a problem document."""
-
-    def __init__(
-        self,
-        status: int,
-        title: str,
-        detail: str,
-        headers: dict[str, str] | None = None,
-        **extra: Any,
-    ) -> None:
-        super().__init__(detail)
-        self.status, self.title, self.detail, self.extra = status, title, detail, extra
-        self.headers = headers
 
 
 def problem(
@@ -49,43 +34,6 @@ def problem(
         body["instance"] = instance
     body.update(extra)
     return JSONResponse(body, status_code=status, media_type=PROBLEM, headers=headers)
-
-
-def _loc(loc: tuple | list) -> str:
-    parts = [str(p) for p in loc if p not in ("body",)]
-    out = ""
-    for p in parts:
-        out += f"[{p}]" if p.isdigit() else (f".{p}" if out else p)
-    return out or "body"
-
-
-EXCERPT_CHARS = 80
-
-
-def _excerpt(value: Any) -> str:
-    """The refused input as a short repr: an error never echoes more than ``EXCERPT_CHARS``."""
-    text = repr(value)
-    return text if len(text) <= EXCERPT_CHARS else f"{text[:EXCERPT_CHARS]}… ({len(text)} chars)"
-
-
-def validation_messages(errors: list[dict], prefix: str = "") -> list[dict[str, str]]:
-    """One ``{"field", "message"}`` per pydantic error, e.g.
-    ``satellites.elements[0].i_deg: Input should be less than or equal to 180, got 200``."""
-    out = []
-    for err in errors:
-        loc = [p for p in err.get("loc", ()) if not (isinstance(p, str) and "[" in p)]
-        field = _loc(loc)
-        if prefix:
-            field = f"{prefix}.{field}" if field != "body" else prefix
-        message = err.get("msg", "invalid").removeprefix("Value error, ")
-        if (
-            "input" in err
-            and err.get("type") not in ("missing", "extra_forbidden")
-            and not isinstance(err["input"], dict | list)
-        ):
-            message += f", got {_excerpt(err['input'])}"
-        out.append({"field": field, "message": message})
-    return out
 
 
 def validation_problem(messages: list[dict[str, str]], instance: str) -> JSONResponse:
@@ -105,13 +53,6 @@ def install_handlers(app: FastAPI) -> None:
                 + str(errors[0].get("ctx", {}).get("error", "")),
                 request.url.path,
             )
-        if request.method == "POST" and request.url.path == "/v1/scenarios":
-            from service.submission import resolve_body  # the body's own, clearer messages
-
-            try:
-                resolve_body(exc.body)
-            except ProblemError as problem_exc:
-                return await _problem(request, problem_exc)
         return validation_problem(validation_messages(errors), request.url.path)
 
     @app.exception_handler(ValidationError)

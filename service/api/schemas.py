@@ -5,9 +5,9 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field
 
-from service.spec import MAX_NESTING, nesting_depth
+from service.presets import PresetRequest
 
 __all__ = [
     "AccessPublic",
@@ -23,29 +23,6 @@ __all__ = [
 ]
 
 Status = Literal["queued", "running", "succeeded", "failed", "cancelled"]
-
-
-class PresetRequest(BaseModel):
-    """A preset by name, with an optional JSON Merge Patch (RFC 7396) applied to it."""
-
-    model_config = ConfigDict(
-        extra="forbid",
-        json_schema_extra={
-            "examples": [{"preset": "paper-40-quad", "overrides": {"samples": 1440}}]
-        },
-    )
-
-    preset: str = Field(description="one of GET /v1/presets")
-    overrides: dict[str, Any] = Field(
-        default_factory=dict, description="merge patch: objects merge, null removes a key"
-    )
-
-    @field_validator("overrides")
-    @classmethod
-    def _shallow(cls, overrides: dict[str, Any]) -> dict[str, Any]:
-        if nesting_depth(overrides) > MAX_NESTING:
-            raise ValueError(f"nests deeper than {MAX_NESTING} levels; no spec does")
-        return overrides
 
 
 class ScenarioAccepted(BaseModel):

@@ -317,10 +317,12 @@ class Dispatcher:
         cutoff = now_utc() - timedelta(days=days)
         purged = purge_before(self.store.db, cutoff, self.store.scenarios.active_keys())
         log.info(
-            "retention: deleted %d scenarios, %d sweeps, %d ephemerides older than %s",
+            "retention: deleted %d scenarios, %d sweeps, %d ephemerides, %d OEM texts older "
+            "than %s",
             purged.scenarios,
             purged.sweeps,
             purged.ephemerides,
+            purged.oem_texts,
             cutoff.isoformat(),
         )
 

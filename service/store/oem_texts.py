@@ -10,17 +10,18 @@ from __future__ import annotations
 
 import copy
 import hashlib
+from datetime import datetime
 from typing import Any
 
-from sqlalchemy import select
+from sqlalchemy import Text, cast, delete, select
 from sqlalchemy.dialects.postgresql import insert as postgresql_insert
 from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.orm import Session
 
 from service.store.db import now_utc
-from service.store.tables import OemText
+from service.store.tables import OemText, Scenario
 
-__all__ = ["REF_PREFIX", "hydrate", "stow"]
+__all__ = ["REF_PREFIX", "hydrate", "purge_unused", "stow"]
 
 REF_PREFIX = "oem-sha256:"
 
@@ -30,7 +31,8 @@ def _texts(spec: dict[str, Any]) -> list[str] | None:
 
 
 def stow(s: Session, spec: dict[str, Any]) -> dict[str, Any]:
-    """The spec with its OEM texts replaced by references, the texts inserted (once)."""
+    """The spec with its OEM texts replaced by references, the texts inserted (once) or their
+    ``last_stored_at`` brought to now (so retention keeps a text a new scenario names)."""
     texts = _texts(spec)
     if not texts:
         return spec
@@ -38,10 +40,13 @@ def stow(s: Session, spec: dict[str, Any]) -> dict[str, Any]:
     for text in texts:
         digest = hashlib.sha256(text.encode()).hexdigest()
         refs.append(REF_PREFIX + digest)
-        rows[digest] = {"sha256": digest, "text": text, "created_at": now_utc()}
-    insert = postgresql_insert if s.bind.dialect.name == "postgresql" else sqlite_insert
+        rows[digest] = {"sha256": digest, "text": text, "last_stored_at": now_utc()}
+    insert = (postgresql_insert if s.bind.dialect.name == "postgresql" else sqlite_insert)(OemText)
     s.execute(
-        insert(OemText).on_conflict_do_nothing(index_elements=["sha256"]), list(rows.values())
+        insert.on_conflict_do_update(
+            index_elements=["sha256"], set_={"last_stored_at": insert.excluded.last_stored_at}
+        ),
+        list(rows.values()),
     )
     stowed = copy.copy(spec)
     stowed["satellites"] = {**spec["satellites"], "oem": refs}
@@ -71,3 +76,17 @@ def hydrate(s: Session, specs: list[dict[str, Any]]) -> None:
                     for r in refs
                 ],
             }
+
+
+def purge_unused(s: Session, cutoff: datetime) -> int:
+    """Delete the texts last stored before ``cutoff`` that no remaining scenario names; the
+    number deleted. (A scenario storing a text meanwhile brings its time to now first.)"""
+    candidates = set(s.scalars(select(OemText.sha256).where(OemText.last_stored_at < cutoff)))
+    if not candidates:
+        return 0
+    specs = s.scalars(select(Scenario.spec).where(cast(Scenario.spec, Text).contains(REF_PREFIX)))
+    named = {ref.removeprefix(REF_PREFIX) for spec in specs for ref in _texts(spec) or []}
+    unused = sorted(candidates - named)
+    for start in range(0, len(unused), 500):
+        s.execute(delete(OemText).where(OemText.sha256.in_(unused[start : start + 500])))
+    return len(unused)

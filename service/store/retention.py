@@ -1,5 +1,6 @@
-"""Retention: finished scenarios (with their results), sweeps and unused ephemerides older than
-a cut-off are deleted. Off unless ``retention_days`` is set; the leading dispatcher applies it."""
+"""Retention: finished scenarios (with their results), sweeps, unused ephemerides and unused
+OEM texts older than a cut-off are deleted. Off unless ``retention_days`` is set; the leading
+dispatcher applies it."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from datetime import datetime
 from sqlalchemy import delete, select
 
 from service.store.database import Database
+from service.store.oem_texts import purge_unused
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario, Sweep
 
 __all__ = ["Purged", "purge_before"]
@@ -21,13 +23,15 @@ class Purged:
     scenarios: int
     sweeps: int
     ephemerides: int
+    oem_texts: int
 
 
 def purge_before(db: Database, cutoff: datetime, keep_keys: set[str]) -> Purged:
     """Delete scenarios that finished before ``cutoff`` (their results, series and
     idempotency records go with them), sweeps created before it (a point whose scenario is
     gone reads "deleted"), and ephemerides last used before it that no key in ``keep_keys``
-    (those live scenarios need) names."""
+    (those live scenarios need) names, and uploaded OEM texts last stored before it that no
+    remaining scenario names."""
     with db.write() as s:
         old = list(
             s.scalars(
@@ -51,4 +55,5 @@ def purge_before(db: Database, cutoff: datetime, keep_keys: set[str]) -> Purged:
         for start in range(0, len(stale), 500):
             keys = stale[start : start + 500]
             s.execute(delete(EphemerisEntry).where(EphemerisEntry.key.in_(keys)))
-    return Purged(len(old), sweeps, len(stale))
+        oem_texts = purge_unused(s, cutoff)
+    return Purged(len(old), sweeps, len(stale), oem_texts)

@@ -155,13 +155,14 @@ class IdempotencyRecord(Base):
 
 
 class OemText(Base):
-    """An uploaded OEM file, once, by the SHA-256 of its text (specs hold references)."""
+    """An uploaded OEM file, once, by the SHA-256 of its text (specs hold references);
+    ``last_stored_at`` is when a scenario last referenced it (retention's clock)."""
 
     __tablename__ = "oem_texts"
 
     sha256: Mapped[str] = mapped_column(String(64), primary_key=True)
     text: Mapped[str] = mapped_column(Text)
-    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+    last_stored_at: Mapped[datetime] = mapped_column(UTCDateTime())
 
 
 class Sweep(Base):

@@ -11,9 +11,11 @@ from datetime import timedelta
 
 import httpx
 import pytest
+from sqlalchemy import func, select
 
 from service.store.db import now_utc
 from service.store.retention import purge_before
+from service.store.tables import OemText
 from tests.service.conftest import small_scenario
 from tests.service.processes import live_server, lunarbeam_env
 from tests.service.running import run_until_idle
@@ -143,7 +145,26 @@ def test_retention_deletes_what_finished_before_the_cutoff_and_keeps_the_rest(
     assert client.get(f"/v1/scenarios/{old}").status_code == 404
     assert client.get(f"/v1/scenarios/{live}").json()["status"] == "queued"
     nothing = purge_before(store.db, now_utc() - timedelta(days=1), set())
-    assert nothing.scenarios == nothing.sweeps == nothing.ephemerides == 0
+    assert nothing.scenarios == nothing.sweeps == nothing.ephemerides == nothing.oem_texts == 0
+
+
+def test_retention_deletes_an_oem_text_only_when_no_scenario_names_it(client, store):
+    from tests.service.oem_files import circular_oem
+    from tests.service.test_oem_import import _oem_body
+
+    def stored_texts() -> int:
+        with store.db.read() as s:
+            return s.scalar(select(func.count()).select_from(OemText))
+
+    gone, kept = circular_oem(records=61), circular_oem(records=62)
+    cancelled = client.post("/v1/scenarios", json=_oem_body(gone, samples=60)).json()["id"]
+    client.delete(f"/v1/scenarios/{cancelled}")  # queued → cancelled: finished
+    client.post("/v1/scenarios", json=_oem_body(kept, samples=60))  # stays queued
+    assert stored_texts() == 2
+    purged = purge_before(store.db, now_utc() + timedelta(seconds=1), set())
+    assert purged.scenarios == 1 and purged.oem_texts == 1 and stored_texts() == 1
+    again = client.post("/v1/scenarios", json=_oem_body(kept, samples=30)).json()["id"]
+    assert client.get(f"/v1/scenarios/{again}").json()["spec"]["satellites"]["oem"] == [kept]
 
 
 def test_a_time_series_response_is_capped_in_samples(client, settings):
@@ -248,3 +269,40 @@ def test_a_full_window_plot_costs_about_what_a_short_one_does(client, settings):
     short = timed({"end": "2025-01-01T12:00:00Z"})
     full = timed({})  # 50,000 samples: drawn per pixel column, so not 70 × the 720-sample one
     assert full < 10 * short
+
+
+def test_accepting_a_design_grows_linearly_with_its_candidates(client):
+    import time
+
+    def timed(k_min: int, k_max: int) -> float:
+        body = {"planes_raan_deg": [0.0, 90.0], "samples": 60, "k_min": k_min, "k_max": k_max}
+        t0 = time.perf_counter()
+        assert client.post("/v1/designs", json=body).status_code == 202
+        return time.perf_counter() - t0
+
+    timed(1, 8)  # warm the code paths
+    eight = min(timed(1, 8) for _ in range(2))  # 8 candidates, 36 satellites
+    sixty_four = timed(1, 64)  # 8 × the candidates, 58 × the satellites (2080)
+    assert sixty_four < 40 * eight  # 6-9 × measured here; quadratic storage would be ≫ 58 ×
+
+
+def test_projected_panel_power_memory_does_not_grow_with_the_satellites():
+    import tracemalloc
+
+    import numpy as np
+
+    from workers.mission import link
+
+    rng = np.random.default_rng(5)
+
+    def peak_bytes(satellites: int) -> int:
+        w = rng.uniform(0.3, 3.0, size=(satellites, 39_360))  # full window
+        psi = rng.uniform(0.0, np.pi / 2, size=w.shape)
+        tracemalloc.start()
+        link.capture_fraction(w, 1.0, psi, "projected")
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        return peak
+
+    # the chunks' (beams, 96) temporaries bound the peak: 10× the satellites, not 10× the memory
+    assert peak_bytes(40) < 2 * peak_bytes(4)

@@ -9,7 +9,7 @@ import itertools
 import pytest
 from pydantic import ValidationError
 
-from service.api.errors import validation_messages
+from service.problems import validation_messages
 from service.spec import ScenarioSpec
 
 BASE = {"satellites": {"elements": [{}]}}

@@ -7,6 +7,7 @@ from typing import Any
 from fastapi import APIRouter, Response, status
 from pydantic import BaseModel
 
+from service.api.bodies import DesignBody, documents_body
 from service.api.deps import IdempotencyKeyDep, PrincipalDep, SettingsDep, StoreDep, idempotency_of
 from service.api.errors import ProblemError
 from service.api.routes.sweeps import sweep_table_and_base
@@ -73,8 +74,9 @@ def _view(store: Store, design_id: str, owner: str | None) -> DesignPublic:
         429: {"description": "the candidates would pass this key's limits (Retry-After)"},
     },
 )
+@documents_body(DesignRequest)
 def post_design(
-    body: DesignRequest,
+    body: DesignBody,
     store: StoreDep,
     settings: SettingsDep,
     principal: PrincipalDep,

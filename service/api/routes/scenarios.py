@@ -6,6 +6,7 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Query, Response, status
 
+from service.api.bodies import ScenarioBody, documents_body
 from service.api.deps import (
     IdempotencyKeyDep,
     PrincipalDep,
@@ -15,15 +16,15 @@ from service.api.deps import (
 )
 from service.api.errors import ProblemError
 from service.api.schemas import (
-    PresetRequest,
     ScenarioAccepted,
     ScenarioPage,
     ScenarioPublic,
     ScenarioSummaryPublic,
 )
+from service.presets import PresetRequest
 from service.spec import ScenarioSpec
 from service.store.tables import Scenario
-from service.submission import resolve_body, submit
+from service.submission import submit
 
 router = APIRouter(prefix="/v1/scenarios", tags=["scenarios"])
 
@@ -85,8 +86,9 @@ def to_public(s: Scenario) -> ScenarioPublic:
         429: {"description": "rate or concurrency limit of this key (Retry-After)"},
     },
 )
+@documents_body(Annotated[ScenarioSpec | PresetRequest, Body(openapi_examples=_EXAMPLES)])
 def create_scenario(
-    body: Annotated[ScenarioSpec | PresetRequest, Body(openapi_examples=_EXAMPLES)],
+    body: ScenarioBody,
     response: Response,
     store: StoreDep,
     settings: SettingsDep,
@@ -100,10 +102,8 @@ def create_scenario(
     ``Idempotency-Key`` header a repeated request returns the same scenario; the same key
     with a different body is refused with 409.
     """
-    raw: Any = body.model_dump(mode="json", exclude_unset=True)
-    spec = body if isinstance(body, ScenarioSpec) else resolve_body(raw)
-    idempotency = idempotency_of(idempotency_key, raw)
-    scenario, _ = submit(store, settings, spec, principal, idempotency)
+    idempotency = idempotency_of(idempotency_key, body.body)
+    scenario, _ = submit(store, settings, body.spec, principal, idempotency)
     response.headers["Location"] = f"/v1/scenarios/{scenario.id}"
     return ScenarioAccepted(
         id=scenario.id, status=scenario.status, links=scenario_links(scenario.id)

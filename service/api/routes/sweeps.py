@@ -5,12 +5,12 @@ from __future__ import annotations
 import csv
 import io
 import json
-import re
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Query, Request, Response, status
-from pydantic import BaseModel, Field, field_validator
+from pydantic import BaseModel
 
+from service.api.bodies import SweepBody, documents_body
 from service.api.deps import (
     IdempotencyKeyDep,
     PrincipalDep,
@@ -20,50 +20,9 @@ from service.api.deps import (
 )
 from service.api.errors import ProblemError
 from service.store import ResultsNotReady, Store
-from service.sweeps import MAX_POINTS, create_sweep, metrics_row
+from service.sweeps import SweepCreate, create_sweep, metrics_row
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
-
-
-class SweepCreate(BaseModel):
-    """A base (full spec, or preset + overrides) and a grid: dotted spec path → values."""
-
-    model_config = {
-        "extra": "forbid",
-        "json_schema_extra": {
-            "examples": [
-                {
-                    "name": "power × aperture",
-                    "base": {"preset": "paper-40-quad"},
-                    "grid": {
-                        "link.transmit_power_w": [500, 1000, 2000],
-                        "link.tx_aperture_m": [0.2, 0.3],
-                    },
-                }
-            ]
-        },
-    }
-
-    name: str = Field("sweep", max_length=200)
-    base: dict[str, Any]
-    grid: dict[str, list[Any]] = Field(min_length=1, max_length=3)
-
-    @field_validator("grid")
-    @classmethod
-    def _bounded(cls, grid: dict[str, list[Any]]) -> dict[str, list[Any]]:
-        total = 1
-        for path, values in grid.items():
-            if path != "preset" and not SPEC_PATH.fullmatch(path):
-                raise ValueError(
-                    f"{path[:80]!r} is not a dotted spec path (up to 8 names of letters, digits "
-                    "and _, e.g. link.tx_aperture_m)"
-                )
-            if not values:
-                raise ValueError(f"{path}: give at least one value")
-            total *= len(values)
-        if total > MAX_POINTS:
-            raise ValueError(f"the grid has {total} points, more than the limit {MAX_POINTS}")
-        return grid
 
 
 def spreadsheet_safe(value: Any) -> Any:
@@ -74,9 +33,6 @@ def spreadsheet_safe(value: Any) -> Any:
     if isinstance(value, list | dict):
         return spreadsheet_safe(json.dumps(value))
     return value
-
-
-SPEC_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,63}(\.[A-Za-z_][A-Za-z0-9_]{0,63}){0,7}")
 
 
 class SweepPoint(BaseModel):
@@ -113,8 +69,9 @@ def _links(sweep_id: str) -> dict[str, str]:
         429: {"description": "the points would pass this key's limits (Retry-After)"},
     },
 )
+@documents_body(SweepCreate)
 def post_sweep(
-    body: SweepCreate,
+    body: SweepBody,
     store: StoreDep,
     settings: SettingsDep,
     principal: PrincipalDep,
