@@ -63,23 +63,24 @@ def check_uploads(spec: ScenarioSpec) -> None:
     the cache keys); 422 naming the file, line or keyword, or the object count over the cap."""
     if spec.satellites.oem is None:
         return
-    from workers.astro.oem import OemError, objects  # plain parsing, no compiled code
+    from workers.astro.oem import OemError, object_count, objects  # no compiled code
 
-    try:
-        found = objects(spec.satellites.oem)
-    except OemError as exc:
-        raise_invalid([{"field": "satellites.oem", "message": str(exc)}], "Invalid scenario")
-    if len(found) > MAX_SATELLITES:
+    count = object_count(spec.satellites.oem)
+    if count > MAX_SATELLITES:
         raise_invalid(
             [
                 {
                     "field": "satellites.oem",
-                    "message": f"{len(found)} OEM objects: at most {MAX_SATELLITES} satellites "
+                    "message": f"{count} OEM objects: at most {MAX_SATELLITES} satellites "
                     "per scenario",
                 }
             ],
             "Invalid scenario",
         )
+    try:
+        objects(spec.satellites.oem)
+    except OemError as exc:
+        raise_invalid([{"field": "satellites.oem", "message": str(exc)}], "Invalid scenario")
 
 
 def check_limits(spec: ScenarioSpec, settings: Settings) -> None:

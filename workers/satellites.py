@@ -109,12 +109,17 @@ def propagation_keys(spec: ScenarioSpec) -> list[str]:
         common["nominal"] = [
             float(getattr(els, f)[0]).hex() for f in ("a_km", "e", "i_rad", "raan_rad", "argp_rad")
         ]
+    # The payload is json.dumps({**common, "elements": [hex, …]}, sort_keys=True); its text
+    # around the elements is the same for every satellite, so it is written and hashed once.
+    prefix, suffix = json.dumps({**common, "elements": "\0"}, sort_keys=True).split('"\\u0000"')
+    head = hashlib.sha256(prefix.encode())
+    columns = [
+        [float(x).hex() for x in getattr(els, f)]
+        for f in ("a_km", "e", "i_rad", "raan_rad", "argp_rad", "ta_rad")
+    ]
     keys = []
-    for k in range(els.count):
-        sat = [
-            float(getattr(els, f)[k]).hex()
-            for f in ("a_km", "e", "i_rad", "raan_rad", "argp_rad", "ta_rad")
-        ]
-        payload = json.dumps({**common, "elements": sat}, sort_keys=True)
-        keys.append(hashlib.sha256(payload.encode()).hexdigest())
+    for sat in zip(*columns, strict=True):
+        digest = head.copy()
+        digest.update((json.dumps(list(sat)) + suffix).encode())
+        keys.append(digest.hexdigest())
     return keys

@@ -20,11 +20,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from workers.astro.time import tdb_s_from_utc
+from workers.astro.time import tdb_s_from_utc_array
 
 __all__ = ["OemError", "OemSegment", "objects", "parse_oem", "states_on_grid"]
 
 _J2000_TDB = datetime(2000, 1, 1, 12, 0, 0)
+_SECOND = timedelta(seconds=1)
 MAX_DEGREE = 15
 MAX_RECORDS = 400_000
 PROGRESS_EVERY = 2048
@@ -59,13 +60,15 @@ class OemSegment:
     meta: dict[str, str] = field(default_factory=dict)
 
 
-def _epoch(text: str, system: str, where: str) -> float:
+def _epoch(text: str, system: str, where: str) -> datetime:
+    """An OEM epoch (calendar or day-of-year form) as a naive datetime in ``system``."""
     text = text.strip().rstrip("Z")
     try:
-        if re.fullmatch(r"\d{4}-\d{3}T.*", text):  # day-of-year form
-            year, rest = text.split("-", 1)
-            doy, clock = rest.split("T", 1)
-            value = datetime.fromisoformat(f"{year}-01-01T{clock}") + timedelta(days=int(doy) - 1)
+        if text[8:9] == "T":  # day-of-year form YYYY-DDDThh:mm:ss
+            doy, clock = text[5:8], text[9:]
+            value = datetime.fromisoformat(f"{text[:4]}-01-01T{clock}") + timedelta(
+                days=int(doy) - 1
+            )
         else:
             value = datetime.fromisoformat(text)
     except ValueError:
@@ -75,9 +78,14 @@ def _epoch(text: str, system: str, where: str) -> float:
             f"{where}: epoch {text!r} carries a zone offset; OEM epochs are in TIME_SYSTEM "
             f"({system}) without one"
         )
+    return value
+
+
+def _tdb_seconds(epochs: list[datetime], system: str) -> np.ndarray:
+    """TDB seconds past J2000 of naive epochs in ``system`` (TDB or UTC)."""
     if system == "TDB":
-        return (value - _J2000_TDB) / timedelta(seconds=1)
-    return tdb_s_from_utc(value.replace(tzinfo=UTC))
+        return np.fromiter(((e - _J2000_TDB) / _SECOND for e in epochs), float, len(epochs))
+    return tdb_s_from_utc_array([e.replace(tzinfo=UTC) for e in epochs])
 
 
 def parse_oem(text: str, label: str = "OEM") -> list[OemSegment]:
@@ -144,7 +152,7 @@ def parse_oem(text: str, label: str = "OEM") -> list[OemSegment]:
                 f"[1, {MAX_DEGREE}], got {degree}"
             )
         k += 1
-        epochs, states = [], []
+        epochs, states, numbers = [], [], []
         while k < len(lines) and lines[k].strip() not in ("META_START", "COVARIANCE_START"):
             raw = lines[k].strip()
             if raw and not raw.startswith("COMMENT"):
@@ -164,23 +172,24 @@ def parse_oem(text: str, label: str = "OEM") -> list[OemSegment]:
                     states.append([float(x) for x in parts[1:7]])
                 except ValueError:
                     raise OemError(f"{label} line {k + 1}: not a number in {raw!r}") from None
-                if not np.all(np.isfinite(states[-1])):
-                    raise OemError(f"{label} line {k + 1}: NaN or infinite value")
+                numbers.append(k + 1)
             k += 1
         if len(epochs) < 2:
             raise OemError(f"{label} segment at line {start_line}: fewer than two states")
-        t = np.array(epochs)
+        values = np.array(states)
+        finite = np.isfinite(values).all(axis=1)
+        if not finite.all():
+            raise OemError(f"{label} line {numbers[int(np.argmin(finite))]}: NaN or infinite value")
+        t = _tdb_seconds(epochs, system)
         if np.any(np.diff(t) <= 0):
             raise OemError(f"{label} segment at line {start_line}: epochs must increase")
-        start = _epoch(
-            meta.get("USEABLE_START_TIME", meta["START_TIME"]),
+        where = f"{label} segment at line {start_line}"
+        start, stop = _tdb_seconds(
+            [
+                _epoch(meta.get("USEABLE_START_TIME", meta["START_TIME"]), system, where),
+                _epoch(meta.get("USEABLE_STOP_TIME", meta["STOP_TIME"]), system, where),
+            ],
             system,
-            f"{label} segment at line {start_line}",
-        )
-        stop = _epoch(
-            meta.get("USEABLE_STOP_TIME", meta["STOP_TIME"]),
-            system,
-            f"{label} segment at line {start_line}",
         )
         segments.append(
             OemSegment(
@@ -189,7 +198,7 @@ def parse_oem(text: str, label: str = "OEM") -> list[OemSegment]:
                 method,
                 degree,
                 t,
-                np.array(states),
+                values,
                 max(start, t[0]),
                 min(stop, t[-1]),
                 start_line,
@@ -293,6 +302,15 @@ def objects(texts: list[str]) -> list[tuple[str, list[OemSegment]]]:
     parses are remembered (validation, the satellite count and the cache keys of one request
     all ask for the same texts; the result is not to be modified)."""
     return _objects(tuple(texts))
+
+
+_OBJECT_ID = re.compile(r"^[ \t]*OBJECT_ID[ \t]*=[ \t]*(.*?)[ \t]*$", re.MULTILINE)
+
+
+def object_count(texts: list[str]) -> int:
+    """How many distinct OBJECT_IDs the files name, read off their metadata lines without
+    parsing a record (so an over-large upload is refused before its states are read)."""
+    return len({found for text in texts for found in _OBJECT_ID.findall(text)})
 
 
 @lru_cache(maxsize=4)

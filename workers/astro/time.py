@@ -12,6 +12,7 @@ Internally every instant is TDB seconds past J2000 (``t_tdb_s``); the API speaks
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
 
@@ -25,6 +26,7 @@ __all__ = [
     "tai_minus_utc_s",
     "tdb_minus_tt_s",
     "tdb_s_from_utc",
+    "tdb_s_from_utc_array",
     "utc_from_tdb_s",
 ]
 
@@ -65,6 +67,9 @@ _LEAP_SECONDS: tuple[tuple[datetime, int], ...] = tuple(
         (2017, 1, 37),
     )
 )
+# The same table as UTC seconds elapsed since J2000's UTC instant, for searchsorted.
+_LEAP_ELAPSED_S = np.array([(start - _J2000_UTC).total_seconds() for start, _ in _LEAP_SECONDS])
+_LEAP_TAI_MINUS_UTC_S = np.array([seconds for _, seconds in _LEAP_SECONDS], dtype=float)
 
 
 def parse_utc(text: str) -> datetime:
@@ -100,10 +105,19 @@ def tdb_s_from_utc(epoch_utc: datetime) -> float:
     """TDB seconds past J2000 of a timezone-aware UTC instant."""
     if epoch_utc.tzinfo is None:
         raise ValueError("epoch_utc must be timezone-aware")
-    utc = epoch_utc.astimezone(UTC)
-    # Seconds of UTC past the J2000 instant, counted on the atomic scale.
-    elapsed_s = (utc - _J2000_UTC).total_seconds()
-    tt_s = elapsed_s + (tai_minus_utc_s(utc) - 32)  # ΔAT was 32 s at J2000
+    return float(tdb_s_from_utc_array([epoch_utc])[0])
+
+
+def tdb_s_from_utc_array(epochs_utc: Sequence[datetime]) -> np.ndarray:
+    """TDB seconds past J2000 of timezone-aware UTC instants, as one array:
+    TT = (UTC − UTC_J2000) + (ΔAT − 32 s) (ΔAT was 32 s at J2000), TDB = TT + (TDB − TT)."""
+    elapsed_s = np.fromiter(
+        ((e - _J2000_UTC).total_seconds() for e in epochs_utc), float, len(epochs_utc)
+    )
+    if elapsed_s.size and elapsed_s.min() < _LEAP_ELAPSED_S[0]:
+        raise ValueError("UTC instants before 1972-01-01 are not supported")
+    tai_minus_utc = _LEAP_TAI_MINUS_UTC_S[np.searchsorted(_LEAP_ELAPSED_S, elapsed_s, "right") - 1]
+    tt_s = elapsed_s + (tai_minus_utc - 32.0)
     return tt_s + tdb_minus_tt_s(tt_s)
 
 
