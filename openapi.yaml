@@ -301,9 +301,12 @@ paths:
       tags:
       - results
       summary: Get Access
-      description: 'Per-satellite visibility windows: first and last visible sample, duration, max
+      description: 'Per-satellite visibility windows: first and last visible sample, duration (samples
+        ×
 
-        elevation.'
+        step), highest elevation, and the rise and set instants refined between samples (null at
+
+        the scenario''s edges or an impact). ``text/csv`` by ``Accept`` or ``format=csv``.'
       operationId: get_access_v1_scenarios__scenario_id__access_get
       parameters:
       - name: scenario_id
@@ -312,9 +315,20 @@ paths:
         schema:
           type: string
           title: Scenario Id
+      - name: format
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - json
+            - csv
+            type: string
+          - type: 'null'
+          title: Format
       responses:
         '200':
-          description: Successful Response
+          description: JSON or CSV
           content:
             application/json:
               schema:
@@ -322,6 +336,9 @@ paths:
                 items:
                   $ref: '#/components/schemas/AccessWindowPublic'
                 title: Response Get Access V1 Scenarios  Scenario Id  Access Get
+            text/csv:
+              schema:
+                type: string
         '422':
           description: Validation Error
           content:
@@ -437,6 +454,149 @@ paths:
             image/svg+xml: {}
         '404':
           description: unknown plot, or no battery modelled (soc)
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/schedule:
+    get:
+      tags:
+      - exports
+      summary: Get Schedule
+      description: 'Who beams when: one row per beaming interval (satellite, start, end, duration,
+
+        elevation and range at both ends, mean and minimum efficiency per panel) and per outage,
+
+        edges refined between samples; ``counts`` equal the summary''s handovers and LoS minutes.
+
+        ``text/csv`` (one table, ``kind`` beam|outage) by ``Accept`` or ``format=csv``.'
+      operationId: get_schedule_v1_scenarios__scenario_id__schedule_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      - name: format
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - json
+            - csv
+            type: string
+          - type: 'null'
+          title: Format
+      responses:
+        '200':
+          description: JSON or CSV
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SchedulePublic'
+            text/csv:
+              schema:
+                type: string
+        '409':
+          description: scenario not finished
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/ephemeris.bsp:
+    get:
+      tags:
+      - exports
+      summary: Get Spk
+      description: 'The whole constellation as one SPICE SPK kernel (for GMAT, STK, FreeFlyer,
+
+        Cosmographia; see docs/exports.md).'
+      operationId: get_spk_v1_scenarios__scenario_id__ephemeris_bsp_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: 'SPICE SPK kernel: satellite n is NAIF body -100000-n about the Moon (301), frame
+            J2000, Hermite (type 13) segments'
+          content:
+            application/octet-stream:
+              schema:
+                type: string
+        '409':
+          description: scenario not finished
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/scene.czml:
+    get:
+      tags:
+      - exports
+      summary: Get Czml
+      description: 'A CZML scene for Cesium with the Moon as its globe: satellite paths, the rover, and
+
+        the beam from the beaming satellite to the rover during each beaming interval.'
+      operationId: get_czml_v1_scenarios__scenario_id__scene_czml_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: 'CZML: satellites, rover and beam in the Moon-fixed frame'
+          content:
+            application/json:
+              schema:
+                type: array
+                items: {}
+        '409':
+          description: scenario not finished
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/bundle.zip:
+    get:
+      tags:
+      - exports
+      summary: Get Bundle
+      description: Everything the scenario produced in one zip archive, with a manifest.
+      operationId: get_bundle_v1_scenarios__scenario_id__bundle_zip_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: spec, summary, series, schedule, access, OEM per satellite, SPK, CZML and manifest.json
+            (SHA-256 of each file, software and data versions)
+          content:
+            application/zip:
+              schema:
+                type: string
+        '409':
+          description: scenario not finished
         '422':
           description: Validation Error
           content:
@@ -775,6 +935,18 @@ components:
         max_elevation_deg:
           type: number
           title: Max Elevation Deg
+        rise:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Rise
+        set:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Set
       type: object
       required:
       - satellite
@@ -783,6 +955,9 @@ components:
       - duration_s
       - max_elevation_deg
       title: AccessWindowPublic
+      description: 'A visibility window: ``start``/``end`` its first and last visible sample, ``rise``/
+
+        ``set`` the instants refined between samples (null at the scenario''s edges).'
     Albedo:
       properties:
         enabled:
@@ -839,6 +1014,66 @@ components:
       - load_w
       - capacity_wh
       title: BatterySpec
+    BeamingIntervalPublic:
+      properties:
+        satellite:
+          type: integer
+          title: Satellite
+        start:
+          type: string
+          format: date-time
+          title: Start
+        end:
+          type: string
+          format: date-time
+          title: End
+        duration_s:
+          type: number
+          title: Duration S
+        first_sample:
+          type: integer
+          title: First Sample
+        last_sample:
+          type: integer
+          title: Last Sample
+        samples:
+          type: integer
+          title: Samples
+        start_elevation_deg:
+          type: number
+          title: Start Elevation Deg
+        end_elevation_deg:
+          type: number
+          title: End Elevation Deg
+        start_range_km:
+          type: number
+          title: Start Range Km
+        end_range_km:
+          type: number
+          title: End Range Km
+        panels:
+          additionalProperties:
+            $ref: '#/components/schemas/PanelEfficiencyPublic'
+          type: object
+          title: Panels
+      type: object
+      required:
+      - satellite
+      - start
+      - end
+      - duration_s
+      - first_sample
+      - last_sample
+      - samples
+      - start_elevation_deg
+      - end_elevation_deg
+      - start_range_km
+      - end_range_km
+      - panels
+      title: BeamingIntervalPublic
+      description: 'One satellite beaming without interruption; times UTC, edges refined between
+
+        samples.'
     DesignPublic:
       properties:
         id:
@@ -1280,6 +1515,50 @@ components:
       additionalProperties: false
       type: object
       title: LinkSpec
+    OutagePublic:
+      properties:
+        start:
+          type: string
+          format: date-time
+          title: Start
+        end:
+          type: string
+          format: date-time
+          title: End
+        duration_s:
+          type: number
+          title: Duration S
+        first_sample:
+          type: integer
+          title: First Sample
+        last_sample:
+          type: integer
+          title: Last Sample
+        samples:
+          type: integer
+          title: Samples
+      type: object
+      required:
+      - start
+      - end
+      - duration_s
+      - first_sample
+      - last_sample
+      - samples
+      title: OutagePublic
+    PanelEfficiencyPublic:
+      properties:
+        mean_efficiency:
+          type: number
+          title: Mean Efficiency
+        min_efficiency:
+          type: number
+          title: Min Efficiency
+      type: object
+      required:
+      - mean_efficiency
+      - min_efficiency
+      title: PanelEfficiencyPublic
     PanelPublic:
       properties:
         mean_harvested_power_w:
@@ -1713,6 +1992,53 @@ components:
       title: ScenarioSummaryPublic
       description: 'A scenario in a list: its state, without the spec (``GET /v1/scenarios/{id}`` has
         it).'
+    ScheduleCountsPublic:
+      properties:
+        beaming_intervals:
+          type: integer
+          title: Beaming Intervals
+        outages:
+          type: integer
+          title: Outages
+        handovers:
+          type: integer
+          title: Handovers
+        los_loss_minutes:
+          type: number
+          title: Los Loss Minutes
+      type: object
+      required:
+      - beaming_intervals
+      - outages
+      - handovers
+      - los_loss_minutes
+      title: ScheduleCountsPublic
+      description: Equal to the summary's ``handovers`` and ``access.los_loss_minutes``.
+    SchedulePublic:
+      properties:
+        time_scale:
+          type: string
+          const: UTC
+          title: Time Scale
+          default: UTC
+        intervals:
+          items:
+            $ref: '#/components/schemas/BeamingIntervalPublic'
+          type: array
+          title: Intervals
+        outages:
+          items:
+            $ref: '#/components/schemas/OutagePublic'
+          type: array
+          title: Outages
+        counts:
+          $ref: '#/components/schemas/ScheduleCountsPublic'
+      type: object
+      required:
+      - intervals
+      - outages
+      - counts
+      title: SchedulePublic
     SelectionSpec:
       properties:
         rule:

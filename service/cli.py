@@ -46,13 +46,14 @@ def _load_spec(args: argparse.Namespace):
 
 
 def cmd_run(args: argparse.Namespace) -> None:
-    from service.results_files import write_outputs
+    from service.exports.bundle import DirectorySink, bundle_files
+    from service.exports.sources import run_outputs
     from workers.pipeline import run_scenario
 
     spec = _load_spec(args)
-    _, result = run_scenario(spec, progress=_progress_bar(f"propagating {spec.name}"))
+    eph, result = run_scenario(spec, progress=_progress_bar(f"propagating {spec.name}"))
     if args.out:
-        write_outputs(Path(args.out), spec, result)
+        bundle_files(run_outputs(spec, eph, result), DirectorySink(Path(args.out)))
     if args.json:
         sys.stdout.write(json.dumps(result.summary) + "\n")
     else:
@@ -261,7 +262,11 @@ def main(argv: list[str] | None = None) -> None:
     source.add_argument("file", nargs="?", help="JSON: a full spec or {preset, overrides}")
     source.add_argument("--preset")
     run.add_argument("--json", action="store_true", help="print exactly the summary object")
-    run.add_argument("--out", help="write summary.json, timeseries.csv and access.csv here")
+    run.add_argument(
+        "--out",
+        help="write the scenario's files here, as the API's bundle.zip holds them (spec, "
+        "summary, series, schedule, access, OEM per satellite, SPK, CZML, manifest.json)",
+    )
     run.set_defaults(func=cmd_run)
     sub_ = sub.add_parser("submit", help="submit a scenario to a server (optionally wait)")
     src = sub_.add_mutually_exclusive_group(required=True)
@@ -277,7 +282,7 @@ def main(argv: list[str] | None = None) -> None:
     des.add_argument("--all", action="store_true", help="evaluate every K, not up to the first")
     des.add_argument("--json", action="store_true")
     des.set_defaults(func=cmd_design)
-    rep = sub.add_parser("reproduce", help="run all nine presets; write the study's tables")
+    rep = sub.add_parser("reproduce", help="run every preset; write the study's tables")
     rep.add_argument("--out", default="reproduction")
     rep.add_argument("--samples", type=int, default=None, help="shorter window, for a quick look")
     rep.set_defaults(func=cmd_reproduce)

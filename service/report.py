@@ -36,9 +36,10 @@ def reproduce(
     progress_factory: Callable[[str], Callable[[float], None]],
     samples: int | None = None,
 ) -> Path:
-    """Run the nine presets (sharing ephemerides) and write ``report.md`` with the study's
-    tables computed by us."""
-    from service.results_files import write_outputs
+    """Run every preset (sharing ephemerides), write each one's tables (``bundle_files``
+    without the ephemeris files) and ``report.md`` with the study's tables computed by us."""
+    from service.exports.bundle import DirectorySink, bundle_files
+    from service.exports.sources import run_outputs
     from workers.pipeline import run_scenario
 
     cache: dict = {}
@@ -47,8 +48,8 @@ def reproduce(
         spec = preset_spec(name)
         if samples is not None:
             spec = spec.model_copy(update={"samples": samples})
-        _, result = run_scenario(spec, progress_factory(name), cache)
-        write_outputs(out / name, spec, result)
+        eph, result = run_scenario(spec, progress_factory(name), cache)
+        bundle_files(run_outputs(spec, eph, result), DirectorySink(out / name), ephemerides=False)
         summaries[name] = result.summary
     path = out / "report.md"
     path.write_text(_markdown(summaries))

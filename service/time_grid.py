@@ -9,10 +9,11 @@ import numpy as np
 
 from workers.astro.time import SampleGrid, parse_utc
 
-__all__ = ["sample_times_iso", "samples_between", "tdb_offsets"]
+__all__ = ["sample_times_iso", "samples_between", "tdb_offsets", "utc_epoch"]
 
 
-def _epoch(epoch: str | datetime) -> datetime:
+def utc_epoch(epoch: str | datetime) -> datetime:
+    """A stored spec's epoch (ISO text) or a spec's (aware datetime) as an aware datetime."""
     return parse_utc(epoch) if isinstance(epoch, str) else epoch
 
 
@@ -21,7 +22,7 @@ def samples_between(
 ) -> tuple[int, int]:
     """[first, stop) sample indices of the instants within [start, end] (any zone: aware
     datetimes subtract without conversion, so year 1 or 9999 with an offset cannot overflow)."""
-    t0 = _epoch(epoch)
+    t0 = utc_epoch(epoch)
     first, stop = 0, samples
     for value in (start, end):
         if value is not None and value.tzinfo is None:
@@ -37,7 +38,7 @@ def samples_between(
 
 def sample_times_iso(epoch: str, step_s: float, first: int, stop: int, stride: int) -> list[str]:
     """ISO 8601 UTC strings (ms, trailing Z) of samples first, first+stride, … < stop."""
-    base = np.datetime64(_epoch(epoch).replace(tzinfo=None), "ms")
+    base = np.datetime64(utc_epoch(epoch).replace(tzinfo=None), "ms")
     idx = np.arange(first, stop, stride, dtype=np.float64)
     stamps = base + np.round(idx * step_s * 1000.0).astype("timedelta64[ms]")
     return [s + "Z" for s in np.datetime_as_string(stamps, unit="ms")]
@@ -45,4 +46,4 @@ def sample_times_iso(epoch: str, step_s: float, first: int, stop: int, stride: i
 
 def tdb_offsets(epoch: str, step_s: float, samples: int) -> np.ndarray:
     """TDB seconds past J2000 of every sample (the propagation grid)."""
-    return SampleGrid(_epoch(epoch), step_s, samples).t_tdb_s
+    return SampleGrid(utc_epoch(epoch), step_s, samples).t_tdb_s

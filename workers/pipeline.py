@@ -23,7 +23,7 @@ from workers.astro.gravity_field import load_field
 from workers.astro.propagation import Ephemeris, IntegratorSettings, propagate
 from workers.astro.site import Site
 from workers.astro.time import SampleGrid
-from workers.mission import access, link, metrics, selection
+from workers.mission import access, events, link, metrics, selection
 from workers.mission.constellation import ElementSet
 from workers.mission.energy import BatteryModel, simulate
 from workers.mission.formation import (
@@ -31,6 +31,7 @@ from workers.mission.formation import (
     mean_rate_rad_s,
     phase_deviation_deg,
 )
+from workers.mission.schedule import schedule
 from workers.satellites import element_set, propagation_keys
 
 __all__ = [
@@ -186,11 +187,13 @@ def _ephemeris_of(
 
 @dataclass
 class AnalysisResult:
-    """Summary (docs/metrics.md), time series columns and visibility windows of one run."""
+    """Summary (docs/metrics.md), time series columns, visibility windows and the beaming
+    schedule (``workers.mission.schedule``) of one run."""
 
     summary: dict
     series: dict[str, np.ndarray]
     windows: list[dict] = field(default_factory=list)
+    schedule: dict = field(default_factory=dict)
 
 
 def link_parameters(spec: ScenarioSpec) -> link.LinkParameters:
@@ -293,9 +296,10 @@ def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[dict, np.ndarray]:
 def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
     """Access, selection, link and metrics for a propagated scenario (numpy, no I/O)."""
     grid = grid_of(spec)
-    site = Site(
+    surface = Site(
         np.deg2rad(spec.site.lat_deg), np.deg2rad(spec.site.lon_deg), spec.site.height_m / 1000.0
-    ).in_icrf(eph.t_tdb_s)
+    )
+    site = surface.in_icrf(eph.t_tdb_s)
     horizon = None
     if spec.site.terrain_mask:
         horizon = (
@@ -307,12 +311,8 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
     )
     incidence = np.pi / 2 - geo.elevation_rad  # panel normal = local vertical
     params = link_parameters(spec)
-    range_m = geo.range_km * 1000.0
-    if spec.selection.rule == "min_range":
-        score = -geo.range_km
-    else:
-        panel = spec.selection.panel or spec.panels[0]
-        score = link.harvested_power_w(range_m, incidence, params, _panel_model(spec, panel))
+    score_of = _selection_score(spec, params)
+    score = score_of(geo.range_km, geo.elevation_rad)
     chosen = selection.select(score, geo.visible, spec.step_s, spec.selection.min_dwell_s)
     linked = chosen > 0
     cols = np.arange(grid.samples)
@@ -365,20 +365,64 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
     summary["initialisation"] = _initialisation_summary(spec, eph)
     if spec.satellites.oem is None:
         summary["formation"], series["phase_deviation_deg"] = _formation(spec, eph)
-    windows = [
+    event_geometry = events.EventGeometry(
+        eph.t_tdb_s,
+        eph.r_km,
+        eph.v_km_s,
+        surface,
+        np.deg2rad(spec.site.elevation_mask_deg),
+        horizon,
+    )
+    windows = _windows(spec, event_geometry, geo, eph.valid)
+    boundary = events.refine_boundaries(event_geometry, chosen, geo.visible, eph.valid, score_of)
+    efficiency = {panel: series[f"{panel}_efficiency"] for panel in spec.panels}
+    plan = schedule(chosen, boundary, event_geometry, spec.step_s, efficiency)
+    for name, column in series.items():
+        if column.dtype.kind == "f" and not np.all(np.isfinite(column)):
+            raise ArithmeticError(f"non-finite values in {name}; refusing to store them")
+    return AnalysisResult(summary, series, windows, plan)
+
+
+def _selection_score(
+    spec: ScenarioSpec, params: link.LinkParameters
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """The selection rule's score from range (km) and elevation (rad), higher is better:
+    −range for ``min_range``, harvested power (W) on the rule's panel for ``max_power``."""
+    if spec.selection.rule == "min_range":
+        return lambda range_km, elevation_rad: -range_km
+    model = _panel_model(spec, spec.selection.panel or spec.panels[0])
+    return lambda range_km, elevation_rad: link.harvested_power_w(
+        range_km * 1000.0, np.pi / 2 - elevation_rad, params, model
+    )
+
+
+def _windows(
+    spec: ScenarioSpec,
+    geo: events.EventGeometry,
+    access_geo: access.AccessGeometry,
+    valid: np.ndarray,
+) -> list[dict]:
+    """Visibility windows: first and last visible sample, duration (samples × step), highest
+    elevation, and the refined rise and set (s after the first sample; None at the scenario's
+    edges or an impact)."""
+    found = access.windows(access_geo.visible, access_geo.elevation_rad)
+    sat = np.array([w.satellite for w in found], dtype=int)
+    first = np.array([w.start_index for w in found], dtype=int)
+    last = np.array([w.end_index for w in found], dtype=int)
+    rise, set_ = events.refine_windows(geo, sat, first, last, valid)
+    rise_s, set_s = (events.offset_s(x, geo.t_tdb_s, spec.step_s) for x in (rise, set_))
+    return [
         {
             "satellite": w.satellite,
             "start_index": w.start_index,
             "end_index": w.end_index,
             "duration_s": (w.end_index - w.start_index + 1) * spec.step_s,
             "max_elevation_deg": float(np.rad2deg(w.max_elevation_rad)),
+            "rise_s": None if np.isnan(rise_s[n]) else float(rise_s[n]),
+            "set_s": None if np.isnan(set_s[n]) else float(set_s[n]),
         }
-        for w in access.windows(geo.visible, geo.elevation_rad)
+        for n, w in enumerate(found)
     ]
-    for name, column in series.items():
-        if column.dtype.kind == "f" and not np.all(np.isfinite(column)):
-            raise ArithmeticError(f"non-finite values in {name}; refusing to store them")
-    return AnalysisResult(summary, series, windows)
 
 
 @dataclass(frozen=True)

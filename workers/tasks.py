@@ -251,7 +251,7 @@ def analyse_task(
         wrote = _with_database(
             settings,
             lambda: store.results.put_results(
-                scenario_id, result.summary, result.series, result.windows
+                scenario_id, result.summary, result.series, result.windows, result.schedule
             ),
         )
         log.info("analysed", extra={"scenario_id": scenario_id, "stored": wrote})

@@ -15,7 +15,16 @@ from service.api.bodies import documented_routes
 from service.api.errors import install_handlers, problem
 from service.api.metrics import Metrics, MetricsMiddleware
 from service.api.renderer import Renderer
-from service.api.routes import designs, health, presets, results, scenarios, sweeps, ui
+from service.api.routes import (
+    designs,
+    exports,
+    health,
+    presets,
+    results,
+    scenarios,
+    sweeps,
+    ui,
+)
 from service.settings import Settings, get_settings
 from service.store import Store
 from workers.satellites import SOFTWARE_VERSION
@@ -99,6 +108,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for router in (
         scenarios.router,
         results.router,
+        exports.router,
         sweeps.router,
         designs.router,
         presets.router,

@@ -18,6 +18,7 @@ __all__ = [
     "ScenarioAccepted",
     "ScenarioPage",
     "ScenarioPublic",
+    "SchedulePublic",
     "SummaryPublic",
     "TimeseriesPublic",
 ]
@@ -144,11 +145,64 @@ class SummaryPublic(BaseModel):
 
 
 class AccessWindowPublic(BaseModel):
+    """A visibility window: ``start``/``end`` its first and last visible sample, ``rise``/
+    ``set`` the instants refined between samples (null at the scenario's edges)."""
+
     satellite: int
     start: datetime
     end: datetime
     duration_s: float
     max_elevation_deg: float
+    rise: datetime | None = None
+    set: datetime | None = None
+
+
+class PanelEfficiencyPublic(BaseModel):
+    mean_efficiency: float
+    min_efficiency: float
+
+
+class BeamingIntervalPublic(BaseModel):
+    """One satellite beaming without interruption; times UTC, edges refined between
+    samples."""
+
+    satellite: int
+    start: datetime
+    end: datetime
+    duration_s: float
+    first_sample: int
+    last_sample: int
+    samples: int
+    start_elevation_deg: float
+    end_elevation_deg: float
+    start_range_km: float
+    end_range_km: float
+    panels: dict[str, PanelEfficiencyPublic]
+
+
+class OutagePublic(BaseModel):
+    start: datetime
+    end: datetime
+    duration_s: float
+    first_sample: int
+    last_sample: int
+    samples: int
+
+
+class ScheduleCountsPublic(BaseModel):
+    """Equal to the summary's ``handovers`` and ``access.los_loss_minutes``."""
+
+    beaming_intervals: int
+    outages: int
+    handovers: int
+    los_loss_minutes: float
+
+
+class SchedulePublic(BaseModel):
+    time_scale: Literal["UTC"] = "UTC"
+    intervals: list[BeamingIntervalPublic]
+    outages: list[OutagePublic]
+    counts: ScheduleCountsPublic
 
 
 class TimeseriesPublic(BaseModel):

@@ -124,6 +124,7 @@ class ResultStore:
         summary: dict,
         series: dict[str, np.ndarray],
         windows: list[dict],
+        schedule: dict,
     ) -> bool:
         """Write the whole result and mark the scenario succeeded, in one transaction (all or
         nothing: "succeeded" is never visible without its result). The scenario row is locked
@@ -134,7 +135,7 @@ class ResultStore:
             scenario = s.get(Scenario, scenario_id, with_for_update=True)
             if scenario is None or scenario.status not in ("queued", "running"):
                 return False
-            self._add_results(s, scenario, summary, series, windows)
+            self._add_results(s, scenario, summary, series, windows, schedule)
             return True
 
     def _add_results(
@@ -144,6 +145,7 @@ class ResultStore:
         summary: dict,
         series: dict[str, np.ndarray],
         windows: list[dict],
+        schedule: dict,
     ) -> None:
         scenario_id = scenario.id
         for name, column in series.items():
@@ -167,6 +169,7 @@ class ResultStore:
                 scenario_id=scenario_id,
                 summary=summary,
                 windows=windows,
+                schedule=schedule,
                 fields=list(series),
                 created_at=now,
             )
@@ -190,6 +193,12 @@ class ResultStore:
                 select(Result.summary, Result.fields).where(Result.scenario_id == scenario_id)
             ).one()
             return row.summary, row.fields
+
+    def schedule(self, scenario_id: str) -> dict | None:
+        """The beaming schedule (None for a result stored before schedules were kept)."""
+        with self.db.read() as s:
+            self._check_succeeded(s, scenario_id)
+            return s.scalar(select(Result.schedule).where(Result.scenario_id == scenario_id))
 
     def windows(self, scenario_id: str) -> list[dict]:
         with self.db.read() as s:

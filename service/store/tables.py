@@ -86,6 +86,7 @@ class Result(Base):
     )
     summary: Mapped[dict] = mapped_column(JSON)
     windows: Mapped[list] = mapped_column(JSON)
+    schedule: Mapped[dict | None] = mapped_column(JSON, nullable=True)
     fields: Mapped[list] = mapped_column(JSON)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())
 

@@ -20,6 +20,12 @@ ROUTES = (
     "/satellites/1/ephemeris?format=oem",
     "/plots/power.png",
     "/plots/visibility.svg",
+    "/access?format=csv",
+    "/schedule",
+    "/schedule?format=csv",
+    "/ephemeris.bsp",
+    "/scene.czml",
+    "/bundle.zip",
 )
 
 

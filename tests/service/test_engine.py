@@ -176,7 +176,9 @@ def test_failure_while_writing_results_leaves_nothing_partial(client, settings, 
     ResultStore._add_results = crash_after_writing
     try:
         with pytest.raises(RuntimeError, match="mid-write"):
-            store.results.put_results(sid, local.summary, local.series, local.windows)
+            store.results.put_results(
+                sid, local.summary, local.series, local.windows, local.schedule
+            )
     finally:
         ResultStore._add_results = original
     with store.db.read() as s:

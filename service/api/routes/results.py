@@ -22,6 +22,7 @@ from service.api.schemas import (
     SummaryPublic,
     TimeseriesPublic,
 )
+from service.exports.tables import ACCESS_COLUMNS, access_rows, csv_text
 from service.oem import tdb_iso, write_oem
 from service.plot_kinds import PLOT_FIELDS, PLOTS
 from service.store import EphemerisUnavailable, Principal, ResultsNotReady, Store
@@ -73,7 +74,7 @@ def get_summary(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> S
     return SummaryPublic.model_validate(summary)
 
 
-def _wants_csv(request: Request, fmt: str | None) -> bool:
+def wants_csv(request: Request, fmt: str | None) -> bool:
     if fmt is not None:
         return fmt == "csv"
     return CSV in request.headers.get("accept", "")
@@ -123,7 +124,7 @@ def get_timeseries(
     except KeyError as exc:
         raise ProblemError(422, "Unknown field", str(exc.args[0])) from None
     times = sample_times_iso(spec["epoch"], spec["step_s"], first, stop, stride)
-    if _wants_csv(request, format):
+    if wants_csv(request, format):
         buf = io.StringIO()
         writer = csv.writer(buf)
         writer.writerow(["time", *columns])
@@ -132,26 +133,28 @@ def get_timeseries(
     return ORJSONResponse({"time": times, **columns})
 
 
-@router.get("/access", response_model=list[AccessWindowPublic])
+@router.get(
+    "/access",
+    response_model=list[AccessWindowPublic],
+    responses={
+        200: {"content": {CSV: {"schema": {"type": "string"}}}, "description": "JSON or CSV"}
+    },
+)
 def get_access(
-    scenario_id: str, store: StoreDep, principal: PrincipalDep
-) -> list[AccessWindowPublic]:
-    """Per-satellite visibility windows: first and last visible sample, duration, max
-    elevation."""
+    scenario_id: str,
+    request: Request,
+    store: StoreDep,
+    principal: PrincipalDep,
+    format: Annotated[Literal["json", "csv"] | None, Query()] = None,
+) -> Response:
+    """Per-satellite visibility windows: first and last visible sample, duration (samples ×
+    step), highest elevation, and the rise and set instants refined between samples (null at
+    the scenario's edges or an impact). ``text/csv`` by ``Accept`` or ``format=csv``."""
     scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    windows = store.results.windows(scenario_id)
-    spec = scenario.spec
-    starts = sample_times_iso(spec["epoch"], spec["step_s"], 0, spec["samples"], 1)
-    return [
-        AccessWindowPublic(
-            satellite=w["satellite"],
-            start=starts[w["start_index"]],
-            end=starts[w["end_index"]],
-            duration_s=w["duration_s"],
-            max_elevation_deg=w["max_elevation_deg"],
-        )
-        for w in windows
-    ]
+    rows = access_rows(scenario.spec, store.results.windows(scenario_id))
+    if wants_csv(request, format):
+        return Response(csv_text(ACCESS_COLUMNS, (r.values() for r in rows)), media_type=CSV)
+    return ORJSONResponse(rows)
 
 
 @router.get(
@@ -301,7 +304,7 @@ def get_plot(
     )
     times = sample_times_iso(spec["epoch"], spec["step_s"], first, stop, 1)
     image = request.app.state.renderer(
-        "render",
+        "plots.render",
         name,
         ext,
         times,

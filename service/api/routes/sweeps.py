@@ -198,5 +198,5 @@ def get_sweep_plot(
         )
     names = [p["path"] for p in table.parameters]
     points = [(p.values, p.metrics[metric]) for p in done]
-    image = request.app.state.renderer("render_sweep", ext, metric, names, points)
+    image = request.app.state.renderer("plots.render_sweep", ext, metric, names, points)
     return Response(image, media_type="image/png" if ext == "png" else "image/svg+xml")

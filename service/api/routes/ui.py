@@ -105,8 +105,14 @@ def scenario_page(scenario_id: str, store: StoreDep, principal: PrincipalDep) ->
         f"<p>Downloads: <a href='{api}/summary'>summary (JSON)</a> · "
         f"<a href='{api}/timeseries'>time series (JSON)</a> · "
         f"<a href='{api}/timeseries?format=csv'>time series (CSV)</a> · "
-        f"<a href='{api}/access'>access windows (JSON)</a> · ephemeris of satellite 1: "
+        f"<a href='{api}/access'>access windows (JSON)</a>, "
+        f"<a href='{api}/access?format=csv'>(CSV)</a> · "
+        f"<a href='{api}/schedule'>beaming schedule (JSON)</a>, "
+        f"<a href='{api}/schedule?format=csv'>(CSV)</a> · ephemeris of satellite 1: "
         f"<a href='{api}/satellites/1/ephemeris'>JSON</a>, "
-        f"<a href='{api}/satellites/1/ephemeris?format=oem'>CCSDS OEM</a></p>"
+        f"<a href='{api}/satellites/1/ephemeris?format=oem'>CCSDS OEM</a> · "
+        f"<a href='{api}/ephemeris.bsp'>SPICE SPK kernel</a> · "
+        f"<a href='{api}/scene.czml'>CZML scene</a> · "
+        f"<a href='{api}/bundle.zip'>everything (zip)</a></p>"
     )
     return _page(s.name, head + _summary_table(summary) + links + images)

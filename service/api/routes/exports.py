@@ -1,0 +1,173 @@
+"""A succeeded scenario's schedule, SPICE kernel, CZML scene and bundle of everything."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zipfile
+from collections.abc import Callable
+from functools import partial
+from pathlib import Path
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Query, Request, Response
+from fastapi.responses import FileResponse
+from starlette.background import BackgroundTask
+
+from service.api.deps import PrincipalDep, StoreDep
+from service.api.routes.results import CSV, ORJSONResponse, wants_csv
+from service.api.schemas import SchedulePublic
+from service.exports.bundle import ZipSink, bundle_files, czml_inputs
+from service.exports.sources import stored_outputs
+from service.exports.spk import write_spk
+from service.exports.tables import csv_text, schedule_rows, schedule_table
+from service.problems import ProblemError
+from service.store import Principal, ResultsNotReady, Store
+from service.store.tables import Scenario
+
+router = APIRouter(prefix="/v1/scenarios/{scenario_id}", tags=["exports"])
+
+_NOT_READY = {409: {"description": "scenario not finished"}}
+
+
+def _succeeded(store: Store, scenario_id: str, principal: Principal) -> Scenario:
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
+    if scenario.status != "succeeded":
+        raise ResultsNotReady(scenario_id, scenario.status)
+    return scenario
+
+
+def _file_response(name: str, media_type: str, write: Callable[[Path], None]) -> FileResponse:
+    """``write(path)`` into a new temporary directory, then stream the file; the directory is
+    removed once it is sent (or at once if writing fails)."""
+    directory = Path(tempfile.mkdtemp(prefix="lunarbeam-export-"))
+    try:
+        write(directory / name)
+    except BaseException:
+        shutil.rmtree(directory, ignore_errors=True)
+        raise
+    return FileResponse(
+        directory / name,
+        media_type=media_type,
+        filename=name,
+        background=BackgroundTask(shutil.rmtree, directory, ignore_errors=True),
+    )
+
+
+@router.get(
+    "/schedule",
+    response_model=SchedulePublic,
+    responses={
+        200: {"content": {CSV: {"schema": {"type": "string"}}}, "description": "JSON or CSV"},
+        **_NOT_READY,
+    },
+)
+def get_schedule(
+    scenario_id: str,
+    request: Request,
+    store: StoreDep,
+    principal: PrincipalDep,
+    format: Annotated[Literal["json", "csv"] | None, Query()] = None,
+) -> Response:
+    """Who beams when: one row per beaming interval (satellite, start, end, duration,
+    elevation and range at both ends, mean and minimum efficiency per panel) and per outage,
+    edges refined between samples; ``counts`` equal the summary's handovers and LoS minutes.
+    ``text/csv`` (one table, ``kind`` beam|outage) by ``Accept`` or ``format=csv``."""
+    scenario = _succeeded(store, scenario_id, principal)
+    stored = store.results.schedule(scenario_id)
+    if stored is None:
+        raise ProblemError(
+            409,
+            "No schedule stored",
+            "this result was stored before schedules were kept; submit the scenario again "
+            "(its ephemerides are cached, so only the analysis runs)",
+        )
+    table = schedule_table(scenario.spec, stored)
+    if wants_csv(request, format):
+        return Response(csv_text(*schedule_rows(table, scenario.spec["panels"])), media_type=CSV)
+    return ORJSONResponse(table)
+
+
+@router.get(
+    "/ephemeris.bsp",
+    response_class=FileResponse,
+    responses={
+        200: {
+            "content": {"application/octet-stream": {"schema": {"type": "string"}}},
+            "description": "SPICE SPK kernel: satellite n is NAIF body -100000-n about the "
+            "Moon (301), frame J2000, Hermite (type 13) segments",
+        },
+        **_NOT_READY,
+    },
+)
+def get_spk(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> FileResponse:
+    """The whole constellation as one SPICE SPK kernel (for GMAT, STK, FreeFlyer,
+    Cosmographia; see docs/exports.md)."""
+    scenario = _succeeded(store, scenario_id, principal)
+    out = stored_outputs(store, scenario, render_scene=_no_scene)
+    comments = [f"LunarBeam {scenario.software_version}: scenario {scenario_id}"]
+    numbers = list(range(1, out.satellites + 1))
+    return _file_response(
+        f"{scenario_id}.bsp",
+        "application/octet-stream",
+        lambda path: write_spk(path, numbers, out.read_states, comments),
+    )
+
+
+def _no_scene(**_: object) -> str:
+    raise AssertionError("the kernel needs no scene")
+
+
+@router.get(
+    "/scene.czml",
+    responses={
+        200: {
+            "content": {"application/json": {"schema": {"type": "array", "items": {}}}},
+            "description": "CZML: satellites, rover and beam in the Moon-fixed frame",
+        },
+        **_NOT_READY,
+    },
+)
+def get_czml(
+    scenario_id: str, request: Request, store: StoreDep, principal: PrincipalDep
+) -> Response:
+    """A CZML scene for Cesium with the Moon as its globe: satellite paths, the rover, and
+    the beam from the beaming satellite to the rover during each beaming interval."""
+    scenario = _succeeded(store, scenario_id, principal)
+    out = stored_outputs(
+        store, scenario, render_scene=partial(request.app.state.renderer, "czml.scene")
+    )
+    text = out.render_scene(**czml_inputs(out))
+    return Response(
+        text,
+        media_type="application/json",
+        headers={"Content-Disposition": f'attachment; filename="{scenario_id}.czml"'},
+    )
+
+
+@router.get(
+    "/bundle.zip",
+    response_class=FileResponse,
+    responses={
+        200: {
+            "content": {"application/zip": {"schema": {"type": "string"}}},
+            "description": "spec, summary, series, schedule, access, OEM per satellite, SPK, "
+            "CZML and manifest.json (SHA-256 of each file, software and data versions)",
+        },
+        **_NOT_READY,
+    },
+)
+def get_bundle(
+    scenario_id: str, request: Request, store: StoreDep, principal: PrincipalDep
+) -> FileResponse:
+    """Everything the scenario produced in one zip archive, with a manifest."""
+    scenario = _succeeded(store, scenario_id, principal)
+    out = stored_outputs(
+        store, scenario, render_scene=partial(request.app.state.renderer, "czml.scene")
+    )
+
+    def write(path: Path) -> None:
+        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+            bundle_files(out, ZipSink(archive))
+
+    return _file_response(f"{scenario_id}.zip", "application/zip", write)

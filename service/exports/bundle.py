@@ -1,0 +1,192 @@
+"""Everything a succeeded scenario produced, as one set of files with a manifest.
+
+``bundle_files`` writes, one file at a time into a sink (a zip archive for the API, a
+directory for ``lunarbeam run --out``): ``spec.json``, ``summary.json``, ``timeseries.csv``,
+``schedule.json`` and ``schedule.csv``, ``access.csv``, ``oem/SAT-nnn.oem`` (one CCSDS OEM per
+satellite: the standard's one object per message), ``ephemeris.bsp`` (SPK), ``scene.czml``,
+and last ``manifest.json``: each file's size and SHA-256, the software version and the data
+files' SHA-256. Series, ephemerides and OEM texts are read and written a piece at a time, so
+memory stays near the largest single piece (one satellite's states, the CZML scene).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tempfile
+import zipfile
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import AbstractContextManager, contextmanager
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from service.exports.spk import write_spk
+from service.exports.tables import (
+    ACCESS_COLUMNS,
+    access_rows,
+    csv_text,
+    schedule_rows,
+    schedule_table,
+    series_csv,
+)
+from service.oem import write_oem
+from service.time_grid import utc_epoch
+
+__all__ = ["DirectorySink", "ScenarioOutputs", "ZipSink", "bundle_files", "czml_inputs"]
+
+
+@dataclass(frozen=True)
+class ScenarioOutputs:
+    """A succeeded scenario, readable piece by piece. ``read_series(first, stop)`` gives every
+    field's samples [first, stop); ``read_states(n)`` satellite n's TDB epochs and (m, 6)
+    states (km, km/s, MOON_ICRF) up to its impact; ``render_scene(**czml_inputs)`` the CZML."""
+
+    label: str
+    spec: dict[str, Any]
+    summary: dict[str, Any]
+    fields: list[str]
+    windows: list[dict]
+    schedule: dict | None
+    satellites: int
+    read_series: Callable[[int, int], dict[str, np.ndarray]]
+    read_states: Callable[[int], tuple[np.ndarray, np.ndarray]]
+    render_scene: Callable[..., str]
+    software_version: str
+    data_manifest: list[dict[str, str]]
+
+
+Sink = Callable[[str], AbstractContextManager[IO[bytes]]]
+
+
+class ZipSink:
+    """Members of a zip archive (deflated), each written as a stream."""
+
+    def __init__(self, archive: zipfile.ZipFile) -> None:
+        self.archive = archive
+
+    def __call__(self, name: str) -> AbstractContextManager[IO[bytes]]:
+        return self.archive.open(name, "w", force_zip64=True)
+
+
+class DirectorySink:
+    """Files under a directory (subdirectories made as needed)."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+
+    @contextmanager
+    def __call__(self, name: str) -> Iterator[IO[bytes]]:
+        path = self.root / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "wb") as handle:
+            yield handle
+
+
+def _json_bytes(value: Any) -> bytes:
+    return (json.dumps(value, indent=2) + "\n").encode()
+
+
+def czml_inputs(out: ScenarioOutputs) -> dict[str, Any]:
+    """The arguments of ``service.exports.czml.scene``: thinned states, rover, beams."""
+    from service.exports.czml import thinning_stride
+
+    spec = out.spec
+    first_states = out.read_states(1)[1]
+    stride = thinning_stride(first_states[:, :3], spec["step_s"])
+    positions = [first_states[::stride, :3]]
+    positions += [out.read_states(n)[1][::stride, :3] for n in range(2, out.satellites + 1)]
+    beams: dict[int, list[tuple[str, str]]] = {}
+    if out.schedule is not None:
+        for row in schedule_table(spec, out.schedule)["intervals"]:
+            beams.setdefault(row["satellite"], []).append((row["start"], row["end"]))
+    return {
+        "name": spec.get("name", out.label),
+        "epoch_utc": utc_epoch(spec["epoch"]),
+        "offsets_s": np.arange(0, spec["samples"], stride) * float(spec["step_s"]),
+        "t_tdb_s": _grid_tdb(spec)[::stride],
+        "r_icrf_km": positions,
+        "rover_lat_lon_height": (
+            spec["site"]["lat_deg"],
+            spec["site"]["lon_deg"],
+            spec["site"].get("height_m", 0.0),
+        ),
+        "beams": beams,
+    }
+
+
+def _grid_tdb(spec: dict[str, Any]) -> np.ndarray:
+    from service.time_grid import tdb_offsets
+
+    return tdb_offsets(spec["epoch"], spec["step_s"], spec["samples"])
+
+
+def _members(
+    out: ScenarioOutputs, scratch: Path, ephemerides: bool
+) -> Iterator[tuple[str, Iterable[bytes]]]:
+    spec = out.spec
+    panels = list(spec.get("panels", []))
+    yield "spec.json", [_json_bytes(spec)]
+    yield "summary.json", [_json_bytes(out.summary)]
+    yield (
+        "timeseries.csv",
+        (text.encode() for text in series_csv(spec, out.fields, out.read_series)),
+    )
+    if out.schedule is not None:
+        table = schedule_table(spec, out.schedule)
+        yield "schedule.json", [_json_bytes(table)]
+        yield "schedule.csv", [csv_text(*schedule_rows(table, panels)).encode()]
+    access = access_rows(spec, out.windows)
+    yield "access.csv", [csv_text(ACCESS_COLUMNS, (r.values() for r in access)).encode()]
+    if not ephemerides:
+        return
+    for n in range(1, out.satellites + 1):
+        t, states = out.read_states(n)
+        text = write_oem(f"SAT-{n:03d}", f"LUNARBEAM-{out.label[:8]}-{n:03d}", t, states)
+        yield f"oem/SAT-{n:03d}.oem", [text.encode()]
+    kernel = scratch / "ephemeris.bsp"
+    write_spk(
+        kernel,
+        list(range(1, out.satellites + 1)),
+        out.read_states,
+        [f"LunarBeam {out.software_version}: scenario {out.label}", "Centre MOON (301), J2000."],
+    )
+    yield "ephemeris.bsp", _file_blocks(kernel)
+    yield "scene.czml", [out.render_scene(**czml_inputs(out)).encode()]
+
+
+def _file_blocks(path: Path, size: int = 1 << 20) -> Iterator[bytes]:
+    with open(path, "rb") as handle:
+        while block := handle.read(size):
+            yield block
+
+
+def bundle_files(
+    out: ScenarioOutputs, sink: Sink, ephemerides: bool = True
+) -> list[dict[str, Any]]:
+    """Write every file into ``sink`` and then ``manifest.json``; the manifest's entries.
+    Without ``ephemerides`` only the tables (no OEM, SPK or CZML)."""
+    entries = []
+    with tempfile.TemporaryDirectory(prefix="lunarbeam-bundle-") as scratch:
+        for name, blocks in _members(out, Path(scratch), ephemerides):
+            digest, size = hashlib.sha256(), 0
+            with sink(name) as handle:
+                for block in blocks:
+                    handle.write(block)
+                    digest.update(block)
+                    size += len(block)
+            entries.append({"name": name, "bytes": size, "sha256": digest.hexdigest()})
+    manifest = {
+        "scenario": out.label,
+        "created_at": datetime.now(UTC).isoformat(timespec="seconds").replace("+00:00", "Z"),
+        "software_version": out.software_version,
+        "data_files": out.data_manifest,
+        "time_scales": {"series, schedule, access": "UTC", "oem, ephemeris.bsp": "TDB"},
+        "files": entries,
+    }
+    with sink("manifest.json") as handle:
+        handle.write(_json_bytes(manifest))
+    return entries

@@ -1,0 +1,147 @@
+"""The beaming schedule, the visibility windows and the time series as rows.
+
+Times are UTC, ISO 8601 with milliseconds and a trailing ``Z``. Refined instants (rise, set,
+handover; ``workers.mission.events``) are stored as seconds after the scenario's first
+sample and turned into instants here.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterable, Iterator
+from datetime import datetime
+from typing import Any
+
+import numpy as np
+
+from service.time_grid import sample_times_iso, utc_epoch
+
+__all__ = [
+    "ACCESS_COLUMNS",
+    "access_rows",
+    "csv_text",
+    "instants_iso",
+    "schedule_rows",
+    "schedule_table",
+    "series_csv",
+]
+
+ACCESS_COLUMNS = ["satellite", "start", "end", "duration_s", "max_elevation_deg", "rise", "set"]
+
+
+def instants_iso(epoch: str | datetime, offsets_s: Iterable[float | None]) -> list[str | None]:
+    """ISO 8601 UTC (ms, ``Z``) of instants ``offsets_s`` seconds after ``epoch``; None stays."""
+    values = list(offsets_s)
+    known = [v for v in values if v is not None]
+    base = np.datetime64(utc_epoch(epoch).replace(tzinfo=None), "ms")
+    stamps = base + np.round(np.array(known, dtype=float) * 1000.0).astype("timedelta64[ms]")
+    text = iter(s + "Z" for s in np.datetime_as_string(stamps, unit="ms"))
+    return [None if v is None else next(text) for v in values]
+
+
+def access_rows(spec: dict[str, Any], windows: list[dict]) -> list[dict[str, Any]]:
+    """Visibility windows: first and last visible sample as instants, duration (samples ×
+    step), highest elevation, and the refined rise and set (None at the scenario's edges, an
+    impact, or for results stored before instants were refined)."""
+    times = sample_times_iso(spec["epoch"], spec["step_s"], 0, spec["samples"], 1)
+    rises = instants_iso(spec["epoch"], (w.get("rise_s") for w in windows))
+    sets = instants_iso(spec["epoch"], (w.get("set_s") for w in windows))
+    return [
+        {
+            "satellite": w["satellite"],
+            "start": times[w["start_index"]],
+            "end": times[w["end_index"]],
+            "duration_s": w["duration_s"],
+            "max_elevation_deg": w["max_elevation_deg"],
+            "rise": rise,
+            "set": set_,
+        }
+        for w, rise, set_ in zip(windows, rises, sets, strict=True)
+    ]
+
+
+def schedule_table(spec: dict[str, Any], schedule: dict) -> dict[str, Any]:
+    """The stored schedule with its offsets as instants (``start``, ``end``)."""
+
+    def with_instants(rows: list[dict]) -> list[dict]:
+        starts = instants_iso(spec["epoch"], (r["start_s"] for r in rows))
+        ends = instants_iso(spec["epoch"], (r["end_s"] for r in rows))
+        return [
+            {"start": a, "end": b, **{k: v for k, v in r.items() if k not in ("start_s", "end_s")}}
+            for r, a, b in zip(rows, starts, ends, strict=True)
+        ]
+
+    return {
+        "time_scale": "UTC",
+        "intervals": with_instants(schedule["intervals"]),
+        "outages": with_instants(schedule["outages"]),
+        "counts": schedule["counts"],
+    }
+
+
+def schedule_rows(table: dict[str, Any], panels: list[str]) -> tuple[list[str], list[list]]:
+    """One CSV row per beaming interval or outage, in time order: ``kind`` beam|outage."""
+    header = [
+        "kind",
+        "satellite",
+        "start",
+        "end",
+        "duration_s",
+        "samples",
+        "start_elevation_deg",
+        "end_elevation_deg",
+        "start_range_km",
+        "end_range_km",
+        *(f"{p}_{m}" for p in panels for m in ("mean_efficiency", "min_efficiency")),
+    ]
+    rows = []
+    for r in table["intervals"]:
+        rows.append(
+            [
+                "beam",
+                r["satellite"],
+                r["start"],
+                r["end"],
+                r["duration_s"],
+                r["samples"],
+                r["start_elevation_deg"],
+                r["end_elevation_deg"],
+                r["start_range_km"],
+                r["end_range_km"],
+                *(r["panels"][p][m] for p in panels for m in ("mean_efficiency", "min_efficiency")),
+            ]
+        )
+    for r in table["outages"]:
+        rows.append(
+            ["outage", "", r["start"], r["end"], r["duration_s"], r["samples"]]
+            + [""] * (len(header) - 6)
+        )
+    rows.sort(key=lambda row: row[2])
+    return header, rows
+
+
+def csv_text(header: list[str] | None, rows: Iterable[Iterable[Any]]) -> str:
+    """CSV text (``\n`` line ends), with a header row unless ``header`` is None."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    if header is not None:
+        writer.writerow(header)
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def series_csv(
+    spec: dict[str, Any],
+    fields: list[str],
+    read: Any,
+    chunk_samples: int = 20_000,
+) -> Iterator[str]:
+    """The whole time series as CSV text, ``chunk_samples`` rows at a time: ``read(first,
+    stop)`` gives the columns of samples [first, stop)."""
+    yield csv_text(["time", *fields], [])
+    for first in range(0, spec["samples"], chunk_samples):
+        stop = min(spec["samples"], first + chunk_samples)
+        columns = read(first, stop)
+        times = sample_times_iso(spec["epoch"], spec["step_s"], first, stop, 1)
+        yield csv_text(None, zip(times, *(columns[f].tolist() for f in fields), strict=True))

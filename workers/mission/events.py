@@ -1,0 +1,200 @@
+"""Event instants between samples: rise, set and handover, refined on the interpolated geometry.
+
+The sample-based metrics (access rate, LoS minutes, handovers) count samples, as the study
+does; the instants here say *when* between two samples a satellite rose, set or took over.
+
+* Satellite position between samples j and j+1 (step h, s = (t − t_j)/h): the cubic Hermite
+  interpolant of the stored positions and velocities,
+  r(s) = h₀₀ r_j + h₁₀ h v_j + h₀₁ r_{j+1} + h₁₁ h v_{j+1}, with h₀₀ = 2s³ − 3s² + 1,
+  h₁₀ = s³ − 2s² + s, h₀₁ = −2s³ + 3s², h₁₁ = s³ − s². Its error is about a ω⁴ h⁴ / 384
+  (a few cm for h = 60 s in low lunar orbit, a ≈ 1840 km, ω ≈ 2π / 2 h).
+* The site and its axes at the instant itself (the Moon's orientation from DE440).
+* Clearance c(t) = ε(t) − max(mask, horizon(A(t))) (rad): visible where c ≥ 0. A rise or set
+  is the root of c bracketed by two samples of opposite visibility; a handover from a to b is
+  a's set if a set in the step, else the instant b's selection score passed a's (or b's rise,
+  if b rose already ahead), else — when the rule's dwell time held the link — the sample at
+  which the rule switched.
+* Roots by bisection, vectorised over all events, to ``TOLERANCE_S``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from workers.astro.site import Site
+from workers.mission.access import terrain_horizon_rad
+
+__all__ = [
+    "TOLERANCE_S",
+    "Boundary",
+    "EventGeometry",
+    "offset_s",
+    "refine_boundaries",
+    "refine_windows",
+]
+
+TOLERANCE_S = 1e-3
+
+Score = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (range_km, elevation_rad) → score
+
+
+@dataclass(frozen=True)
+class EventGeometry:
+    """What the look angles at any instant need: the sample times (TDB s), the satellites'
+    (K, N, 3) positions (km) and velocities (km/s) in MOON_ICRF, the site, the elevation mask
+    (rad) and the terrain horizon table (azimuths, elevations in rad) if any."""
+
+    t_tdb_s: np.ndarray
+    r_km: np.ndarray
+    v_km_s: np.ndarray
+    site: Site
+    mask_rad: float
+    horizon: tuple[np.ndarray, np.ndarray] | None = None
+
+    def look(self, sat: np.ndarray, t_tdb_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Elevation (rad) and range (km) of satellites ``sat`` (0-based) at ``t_tdb_s``."""
+        elevation, _, range_km = self._look(sat, t_tdb_s)
+        return elevation, range_km
+
+    def clearance(self, sat: np.ndarray, t_tdb_s: np.ndarray) -> np.ndarray:
+        """ε − max(mask, horizon(A)) (rad): ≥ 0 where the satellite is visible."""
+        elevation, azimuth, _ = self._look(sat, t_tdb_s)
+        floor = np.full_like(elevation, self.mask_rad)
+        if self.horizon is not None:
+            floor = np.maximum(floor, terrain_horizon_rad(azimuth, *self.horizon))
+        return elevation - floor
+
+    def _look(self, sat: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        h = self.t_tdb_s[1] - self.t_tdb_s[0]
+        j = np.clip(np.floor((t - self.t_tdb_s[0]) / h).astype(int), 0, self.t_tdb_s.size - 2)
+        s = ((t - self.t_tdb_s[j]) / h)[:, None]
+        r0, r1 = self.r_km[sat, j], self.r_km[sat, j + 1]
+        v0, v1 = self.v_km_s[sat, j], self.v_km_s[sat, j + 1]
+        r = (
+            (2 * s**3 - 3 * s**2 + 1) * r0
+            + (s**3 - 2 * s**2 + s) * h * v0
+            + (-2 * s**3 + 3 * s**2) * r1
+            + (s**3 - s**2) * h * v1
+        )
+        topo = self.site.in_icrf(t)
+        d = r - topo.r_km
+        range_km = np.linalg.norm(d, axis=1)
+        elevation = np.arcsin(np.clip(np.einsum("nj,nj->n", d, topo.up) / range_km, -1.0, 1.0))
+        azimuth = np.mod(
+            np.arctan2(np.einsum("nj,nj->n", d, topo.east), np.einsum("nj,nj->n", d, topo.north)),
+            2 * np.pi,
+        )
+        return elevation, azimuth, range_km
+
+
+def _bisect(g: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Where g changes sign in each [lo, hi] (g(lo) and g(hi) of opposite signs), to within
+    ``TOLERANCE_S``."""
+    lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    if lo.size == 0:
+        return lo
+    side = g(lo) >= 0
+    width = float(np.max(hi - lo))
+    for _ in range(max(1, math.ceil(math.log2(max(width, TOLERANCE_S) / TOLERANCE_S)))):
+        mid = 0.5 * (lo + hi)
+        same = (g(mid) >= 0) == side
+        lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+def _edge(geo: EventGeometry, sat: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """The rise or set of each ``sat`` between samples ``j`` and ``j + 1`` (TDB s)."""
+    t = geo.t_tdb_s
+    return _bisect(lambda x: geo.clearance(sat, x), t[j], t[j + 1])
+
+
+def refine_windows(
+    geo: EventGeometry,
+    satellite: np.ndarray,
+    first: np.ndarray,
+    last: np.ndarray,
+    valid: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rise and set (TDB s) of visibility windows (satellite 1-based, first and last visible
+    sample); NaN where the window meets the scenario's start or end, or ends at an impact."""
+    n = geo.t_tdb_s.size
+    sat = np.asarray(satellite) - 1
+    rise = np.full(sat.size, np.nan)
+    set_ = np.full(sat.size, np.nan)
+    has_rise = first > 0
+    rise[has_rise] = _edge(geo, sat[has_rise], first[has_rise] - 1)
+    has_set = last < n - 1
+    inside = np.flatnonzero(has_set)
+    has_set[inside] = valid[sat[inside], last[inside] + 1]  # an impact ends it at a sample
+    set_[has_set] = _edge(geo, sat[has_set], last[has_set])
+    return rise, set_
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """Where the selected satellite changes between samples ``j`` and ``j + 1``: from ``before``
+    to ``after`` (1-based, 0 = none) at ``t_tdb_s``."""
+
+    j: np.ndarray
+    before: np.ndarray
+    after: np.ndarray
+    t_tdb_s: np.ndarray
+
+
+def refine_boundaries(
+    geo: EventGeometry,
+    chosen: np.ndarray,
+    visible: np.ndarray,
+    valid: np.ndarray,
+    score: Score,
+) -> Boundary:
+    """Every change of the selected satellite, with its instant refined (see module doc)."""
+    t = geo.t_tdb_s
+    j = np.flatnonzero(chosen[1:] != chosen[:-1])
+    before, after = chosen[j], chosen[j + 1]
+    instant = t[j + 1].astype(float)  # the switching sample, where nothing finer applies
+
+    a, b = before - 1, after - 1
+    sets = (before > 0) & ~visible[np.maximum(a, 0), j + 1] & valid[np.maximum(a, 0), j + 1]
+    instant[sets] = _edge(geo, a[sets], j[sets])
+    rises = (before == 0) & (after > 0)
+    instant[rises] = _edge(geo, b[rises], j[rises])
+
+    handover = (before > 0) & (after > 0) & ~sets
+    k = np.flatnonzero(handover)
+    if k.size:
+        b_rose = ~visible[b[k], j[k]]
+        lo = t[j[k]].astype(float)
+        lo[b_rose] = _edge(geo, b[k][b_rose], j[k][b_rose])
+
+        def lead(x: np.ndarray, kk: np.ndarray = k) -> np.ndarray:
+            el_b, z_b = geo.look(b[kk], x)
+            el_a, z_a = geo.look(a[kk], x)
+            return score(z_b, el_b) - score(z_a, el_a)
+
+        ahead_at_lo = lead(lo) >= 0
+        ahead_at_hi = lead(t[j[k] + 1].astype(float)) >= 0
+        at = instant[k]
+        at[ahead_at_lo & b_rose] = lo[ahead_at_lo & b_rose]
+        cross = ~ahead_at_lo & ahead_at_hi
+        if cross.any():
+            kc = k[cross]
+            at[cross] = _bisect(lambda x: lead(x, kc), lo[cross], t[j[kc] + 1])
+        instant[k] = at
+    return Boundary(j, before, after, instant)
+
+
+def offset_s(t_tdb_s: np.ndarray, grid_tdb_s: np.ndarray, step_s: float) -> np.ndarray:
+    """Seconds after the first sample on the grid's (UTC) clock of TDB instants: the
+    bracketing sample's offset plus the TDB seconds since it (TDB − UTC varies by < 2 ms a
+    year, so within a step the two clocks agree to nanoseconds); NaN stays NaN."""
+    t = np.asarray(t_tdb_s, dtype=float)
+    h = grid_tdb_s[1] - grid_tdb_s[0]
+    steps = np.nan_to_num(np.floor((t - grid_tdb_s[0]) / h), nan=0.0)
+    j = np.clip(steps.astype(int), 0, grid_tdb_s.size - 1)
+    return j * step_s + (t - grid_tdb_s[j])

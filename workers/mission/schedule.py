@@ -1,0 +1,90 @@
+"""The beaming schedule: who beams when, and the outages between.
+
+One row per run of the selected satellite (``selected_satellite``): a beaming interval when
+it is a satellite, an outage when it is none. Each row's start and end are the refined
+instants of its boundaries (``workers.mission.events``; the scenario's first and last sample
+at its edges), its ``samples`` the samples it holds. The counts agree with the sample-based
+summary: ``handovers`` = changes from one satellite directly to another, ``los_loss_minutes``
+= outage samples × step / 60.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from workers.mission.events import Boundary, EventGeometry, offset_s
+
+__all__ = ["schedule"]
+
+
+def schedule(
+    chosen: np.ndarray,
+    boundary: Boundary,
+    geo: EventGeometry,
+    step_s: float,
+    efficiency: dict[str, np.ndarray],
+) -> dict:
+    """``{"intervals", "outages", "counts"}``: intervals with satellite, start/end offsets
+    (s after the first sample), duration (s), elevation (deg) and range (km) at start and end,
+    and per panel the mean and minimum efficiency over the interval's samples; outages with
+    start/end offsets, duration and samples."""
+    t = geo.t_tdb_s
+    first = np.concatenate([[0], boundary.j + 1])
+    last = np.concatenate([boundary.j, [chosen.size - 1]])
+    start_tdb = np.concatenate([[t[0]], boundary.t_tdb_s])
+    end_tdb = np.concatenate([boundary.t_tdb_s, [t[-1]]])
+    start, end = offset_s(start_tdb, t, step_s), offset_s(end_tdb, t, step_s)
+    satellite = chosen[first]
+    beams = np.flatnonzero(satellite > 0)
+    sat = satellite[beams] - 1
+    el0, z0 = geo.look(sat, start_tdb[beams])
+    el1, z1 = geo.look(sat, end_tdb[beams])
+    panels = {
+        name: (
+            np.add.reduceat(values, first)[beams] / (last - first + 1)[beams],
+            np.minimum.reduceat(values, first)[beams],
+        )
+        for name, values in efficiency.items()
+    }
+    intervals = [
+        {
+            "satellite": int(satellite[r]),
+            "start_s": float(start[r]),
+            "end_s": float(end[r]),
+            "duration_s": float(end[r] - start[r]),
+            "first_sample": int(first[r]),
+            "last_sample": int(last[r]),
+            "samples": int(last[r] - first[r] + 1),
+            "start_elevation_deg": float(np.rad2deg(el0[n])),
+            "end_elevation_deg": float(np.rad2deg(el1[n])),
+            "start_range_km": float(z0[n]),
+            "end_range_km": float(z1[n]),
+            "panels": {
+                name: {"mean_efficiency": float(mean[n]), "min_efficiency": float(low[n])}
+                for name, (mean, low) in panels.items()
+            },
+        }
+        for n, r in enumerate(beams)
+    ]
+    outages = [
+        {
+            "start_s": float(start[r]),
+            "end_s": float(end[r]),
+            "duration_s": float(end[r] - start[r]),
+            "first_sample": int(first[r]),
+            "last_sample": int(last[r]),
+            "samples": int(last[r] - first[r] + 1),
+        }
+        for r in np.flatnonzero(satellite == 0)
+    ]
+    handovers = int(np.count_nonzero((boundary.before > 0) & (boundary.after > 0)))
+    return {
+        "intervals": intervals,
+        "outages": outages,
+        "counts": {
+            "beaming_intervals": len(intervals),
+            "outages": len(outages),
+            "handovers": handovers,
+            "los_loss_minutes": sum(o["samples"] for o in outages) * step_s / 60.0,
+        },
+    }
