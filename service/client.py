@@ -6,7 +6,17 @@
         lb.wait(sid)                       # progress bar on stderr
         summary = lb.summary(sid)
         series = lb.timeseries(sid, fields=["range_km", "tracking_efficiency"])
-        series["time"]                     # numpy datetime64[ms]; the fields are numpy arrays
+        series["time"]                     # numpy datetime64[ms] UTC; fields are numpy arrays
+        frame = lb.timeseries_frame(sid)   # pandas, indexed by timezone-aware UTC
+        plan = lb.schedule_frame(sid)      # who beams when, one row per interval
+        eph = lb.ephemerides(sid)          # xarray (satellite × time), time in TDB
+
+Every operation of the API has a method, on :class:`Client` and, awaited, on
+:class:`AsyncClient` (one definition serves both: see ``_Operations``). Times carry their
+scale: series, windows and the schedule are UTC (timezone-aware in pandas); ephemeris epochs
+are TDB (``time_scale`` says so; ``service.client_frames.tdb_to_utc`` converts, and
+``as_astropy_time`` gives an astropy ``Time`` where astropy is installed). pandas and xarray
+come with the ``lunarbeam[client]`` extra.
 
 Requests that fail with a 5xx answer or a connection error are retried with exponential
 backoff (``retries`` times); ``submit`` sends an ``Idempotency-Key`` so that retrying it never
@@ -20,7 +30,7 @@ import asyncio
 import sys
 import time
 import uuid
-from collections.abc import Callable, Iterator
+from collections.abc import AsyncIterator, Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -196,65 +206,238 @@ def _json(r: httpx.Response) -> Any:
     return r.json()
 
 
+def _bytes(r: httpx.Response) -> bytes:
+    return r.content
+
+
+def _text(r: httpx.Response) -> str:
+    return r.text
+
+
 def _scenario(sid: str, tail: str = "") -> str:
     return f"/v1/scenarios/{sid}{tail}"
 
 
-def _submit_call(
-    spec: dict | None, preset: str | None, overrides: dict | None, idempotency_key: str | None
-) -> _Call:
-    return _Call(
-        "POST",
-        "/v1/scenarios",
-        lambda r: r.json()["id"],
-        body=_submission(spec, preset, overrides),
-        headers={"Idempotency-Key": idempotency_key or uuid.uuid4().hex},
-    )
+def _frames() -> Any:
+    from service import client_frames  # pandas and xarray load only when a frame is asked
+
+    return client_frames
 
 
-def _status_call(sid: str) -> _Call:
-    return _Call("GET", _scenario(sid), _json)
+def _idempotent(key: str | None) -> dict[str, str]:
+    return {"Idempotency-Key": key or uuid.uuid4().hex}
 
 
-def _summary_call(sid: str) -> _Call:
-    return _Call("GET", _scenario(sid, "/summary"), _json)
+class _Operations:
+    """Every API operation, written once: each method builds a :class:`_Call` and hands it to
+    ``self._run``, which sends it (returning the value in :class:`Client`, a coroutine to
+    await in :class:`AsyncClient`)."""
+
+    _run: Callable[[_Call], Any]
+
+    # -- scenarios
+    def submit(
+        self,
+        spec: dict | None = None,
+        *,
+        preset: str | None = None,
+        overrides: dict | None = None,
+        idempotency_key: str | None = None,
+    ) -> Any:
+        """Submit a full spec or a preset with overrides; the scenario id. An
+        ``Idempotency-Key`` is always sent, so a retried submission never makes two."""
+        body = _submission(spec, preset, overrides)
+        return self._run(
+            _Call(
+                "POST",
+                "/v1/scenarios",
+                lambda r: r.json()["id"],
+                body=body,
+                headers=_idempotent(idempotency_key),
+            )
+        )
+
+    def submit_oem(
+        self, texts: list[str], *, idempotency_key: str | None = None, **spec: Any
+    ) -> Any:
+        """Submit uploaded CCSDS OEM files (their text) as the satellites of a scenario;
+        ``spec`` holds the other spec members (``name``, ``samples``, ``site``, …)."""
+        body = {**spec, "satellites": {"oem": list(texts)}}
+        return self.submit(body, idempotency_key=idempotency_key)
+
+    def status(self, scenario_id: str) -> Any:
+        """Status, progress, stage, timestamps, error and the resolved spec."""
+        return self._run(_Call("GET", _scenario(scenario_id), _json))
+
+    def delete(self, scenario_id: str) -> Any:
+        """Cancel a live scenario or delete a finished one; ``cancelled`` or ``deleted``."""
+        return self._run(_Call("DELETE", _scenario(scenario_id), lambda r: r.json()["outcome"]))
+
+    # -- results
+    def summary(self, scenario_id: str) -> Any:
+        return self._run(_Call("GET", _scenario(scenario_id, "/summary"), _json))
+
+    def timeseries(
+        self,
+        scenario_id: str,
+        *,
+        start: str | None = None,
+        end: str | None = None,
+        stride: int = 1,
+        fields: list[str] | None = None,
+    ) -> Any:
+        """Columns as numpy arrays, ``time`` as datetime64[ms] (UTC)."""
+        return self._run(
+            _Call(
+                "GET",
+                _scenario(scenario_id, "/timeseries"),
+                lambda r: _series(r.json()),
+                params=_query(start, end, stride, fields),
+            )
+        )
+
+    def timeseries_frame(
+        self,
+        scenario_id: str,
+        *,
+        start: str | None = None,
+        end: str | None = None,
+        stride: int = 1,
+        fields: list[str] | None = None,
+    ) -> Any:
+        """The time series as a pandas DataFrame indexed by timezone-aware UTC ``time``."""
+        return self._run(
+            _Call(
+                "GET",
+                _scenario(scenario_id, "/timeseries"),
+                lambda r: _frames().series_frame(r.json()),
+                params=_query(start, end, stride, fields),
+            )
+        )
+
+    def access(self, scenario_id: str) -> Any:
+        """Visibility windows (JSON): sample-based start/end, refined rise/set (UTC)."""
+        return self._run(_Call("GET", _scenario(scenario_id, "/access"), _json))
+
+    def access_frame(self, scenario_id: str) -> Any:
+        """The visibility windows as a DataFrame with timezone-aware UTC columns."""
+        return self._run(
+            _Call("GET", _scenario(scenario_id, "/access"), lambda r: _frames().table(r.json()))
+        )
+
+    def schedule(self, scenario_id: str) -> Any:
+        """The beaming schedule (JSON): intervals, outages and their counts."""
+        return self._run(_Call("GET", _scenario(scenario_id, "/schedule"), _json))
+
+    def schedule_frame(self, scenario_id: str) -> Any:
+        """The beaming intervals as a DataFrame (UTC columns; ``<panel>_mean_efficiency``
+        and ``<panel>_min_efficiency`` flattened); the outages are in ``.attrs["outages"]``."""
+        return self._run(
+            _Call(
+                "GET",
+                _scenario(scenario_id, "/schedule"),
+                lambda r: _frames().schedule_frame(r.json()),
+            )
+        )
+
+    def ephemeris(self, scenario_id: str, satellite: int) -> Any:
+        """Satellite ``satellite``'s states: ``time`` datetime64[us] in TDB (``time_scale``),
+        ``r_km`` and ``v_km_s`` (MOON_ICRF) as numpy arrays."""
+        return self._run(
+            _Call(
+                "GET",
+                _scenario(scenario_id, f"/satellites/{satellite}/ephemeris"),
+                lambda r: _ephemeris(r.json()),
+            )
+        )
+
+    def oem(self, scenario_id: str, satellite: int) -> Any:
+        """One satellite's CCSDS OEM 2.0 text."""
+        return self._run(
+            _Call(
+                "GET",
+                _scenario(scenario_id, f"/satellites/{satellite}/ephemeris"),
+                _text,
+                params={"format": "oem"},
+            )
+        )
+
+    def plot(self, scenario_id: str, name: str, **window: str) -> Any:
+        """A plot as bytes, e.g. ``plot(sid, "power.png", start=..., end=...)``."""
+        return self._run(
+            _Call("GET", _scenario(scenario_id, f"/plots/{name}"), _bytes, params=window or None)
+        )
+
+    def spk(self, scenario_id: str) -> Any:
+        """The constellation as a SPICE SPK kernel (bytes; write it to a ``.bsp`` file)."""
+        return self._run(_Call("GET", _scenario(scenario_id, "/ephemeris.bsp"), _bytes))
+
+    def czml(self, scenario_id: str) -> Any:
+        """The CZML scene (text) for Cesium."""
+        return self._run(_Call("GET", _scenario(scenario_id, "/scene.czml"), _text))
+
+    def bundle(self, scenario_id: str) -> Any:
+        """Everything the scenario produced, as zip bytes (``manifest.json`` inside)."""
+        return self._run(_Call("GET", _scenario(scenario_id, "/bundle.zip"), _bytes))
+
+    # -- presets, sweeps, designs
+    def presets(self) -> Any:
+        return self._run(_Call("GET", "/v1/presets", _json))
+
+    def preset(self, name: str) -> Any:
+        return self._run(_Call("GET", f"/v1/presets/{name}", _json))
+
+    def submit_sweep(
+        self,
+        base: dict,
+        grid: dict[str, list],
+        *,
+        name: str = "sweep",
+        idempotency_key: str | None = None,
+    ) -> Any:
+        """A sweep over ``grid`` (dotted spec path → values) around ``base``; its table."""
+        return self._run(
+            _Call(
+                "POST",
+                "/v1/sweeps",
+                _json,
+                body={"name": name, "base": base, "grid": grid},
+                headers=_idempotent(idempotency_key),
+            )
+        )
+
+    def sweep(self, sweep_id: str) -> Any:
+        return self._run(_Call("GET", f"/v1/sweeps/{sweep_id}", _json))
+
+    def sweep_frame(self, sweep_id: str) -> Any:
+        """The sweep's table (one row per point: its values and metrics) as a DataFrame."""
+        return self._run(
+            _Call(
+                "GET",
+                f"/v1/sweeps/{sweep_id}",
+                lambda r: _frames().csv_frame(r.text),
+                params={"format": "csv"},
+            )
+        )
+
+    def submit_design(self, request: dict, *, idempotency_key: str | None = None) -> Any:
+        """A design search (planes, K range, requirement); its table with ``chosen_k``."""
+        return self._run(
+            _Call("POST", "/v1/designs", _json, body=request, headers=_idempotent(idempotency_key))
+        )
+
+    def design(self, design_id: str) -> Any:
+        return self._run(_Call("GET", f"/v1/designs/{design_id}", _json))
+
+    def _page(self, params: dict[str, Any]) -> Any:
+        return self._run(_Call("GET", "/v1/scenarios", _json, params=dict(params)))
 
 
-def _timeseries_call(
-    sid: str, start: str | None, end: str | None, stride: int, fields: list[str] | None
-) -> _Call:
-    return _Call(
-        "GET",
-        _scenario(sid, "/timeseries"),
-        lambda r: _series(r.json()),
-        params=_query(start, end, stride, fields),
-    )
+def _list_params(status: str | None) -> dict[str, Any]:
+    return {"limit": 200, **({"status": status} if status else {})}
 
 
-def _access_call(sid: str) -> _Call:
-    return _Call("GET", _scenario(sid, "/access"), _json)
-
-
-def _ephemeris_call(sid: str, n: int) -> _Call:
-    return _Call(
-        "GET", _scenario(sid, f"/satellites/{n}/ephemeris"), lambda r: _ephemeris(r.json())
-    )
-
-
-def _oem_call(sid: str, n: int) -> _Call:
-    return _Call(
-        "GET",
-        _scenario(sid, f"/satellites/{n}/ephemeris"),
-        lambda r: r.text,
-        params={"format": "oem"},
-    )
-
-
-def _delete_call(sid: str) -> _Call:
-    return _Call("DELETE", _scenario(sid), lambda r: r.json()["outcome"])
-
-
-class _Base:
+class _Base(_Operations):
     def __init__(self, retries: int, backoff_s: float) -> None:
         self.retries, self.backoff_s = retries, backoff_s
 
@@ -312,20 +495,6 @@ class Client(_Base):
                 time.sleep(_retry_delay(exc, attempt, self.retries, self.backoff_s))
                 attempt += 1
 
-    def submit(
-        self,
-        spec: dict | None = None,
-        *,
-        preset: str | None = None,
-        overrides: dict | None = None,
-        idempotency_key: str | None = None,
-    ) -> str:
-        """Submit a full spec or a preset with overrides; returns the scenario id."""
-        return self._run(_submit_call(spec, preset, overrides, idempotency_key))
-
-    def status(self, scenario_id: str) -> dict[str, Any]:
-        return self._run(_status_call(scenario_id))
-
     def wait(
         self,
         scenario_id: str,
@@ -340,38 +509,21 @@ class Client(_Base):
             time.sleep(poll_s)
         return status
 
-    def summary(self, scenario_id: str) -> dict[str, Any]:
-        return self._run(_summary_call(scenario_id))
-
-    def timeseries(
-        self,
-        scenario_id: str,
-        *,
-        start: str | None = None,
-        end: str | None = None,
-        stride: int = 1,
-        fields: list[str] | None = None,
-    ) -> dict[str, np.ndarray]:
-        """Columns as numpy arrays, ``time`` as datetime64[ms] (UTC)."""
-        return self._run(_timeseries_call(scenario_id, start, end, stride, fields))
-
-    def access(self, scenario_id: str) -> list[dict[str, Any]]:
-        return self._run(_access_call(scenario_id))
-
-    def ephemeris(self, scenario_id: str, satellite: int) -> dict[str, Any]:
-        return self._run(_ephemeris_call(scenario_id, satellite))
-
-    def oem(self, scenario_id: str, satellite: int) -> str:
-        return self._run(_oem_call(scenario_id, satellite))
-
-    def delete(self, scenario_id: str) -> str:
-        return self._run(_delete_call(scenario_id))
+    def ephemerides(self, scenario_id: str) -> Any:
+        """Every satellite's ephemeris as one xarray Dataset (satellite × time × axis; time
+        in TDB)."""
+        found = []
+        while True:
+            try:
+                found.append(self.ephemeris(scenario_id, len(found) + 1))
+            except NotFound:
+                return _frames().ephemerides_dataset(found)
 
     def scenarios(self, status: str | None = None) -> Iterator[dict[str, Any]]:
-        """Every scenario, newest first, following the cursors."""
-        params: dict[str, Any] = {"limit": 200, **({"status": status} if status else {})}
+        """Every scenario (summaries, no specs), newest first, following the cursors."""
+        params = _list_params(status)
         while True:
-            page = self._run(_Call("GET", "/v1/scenarios", _json, params=dict(params)))
+            page = self._page(params)
             yield from page["data"]
             if not page["next_cursor"]:
                 return
@@ -424,19 +576,6 @@ class AsyncClient(_Base):
                 await asyncio.sleep(_retry_delay(exc, attempt, self.retries, self.backoff_s))
                 attempt += 1
 
-    async def submit(
-        self,
-        spec: dict | None = None,
-        *,
-        preset: str | None = None,
-        overrides: dict | None = None,
-        idempotency_key: str | None = None,
-    ) -> str:
-        return await self._run(_submit_call(spec, preset, overrides, idempotency_key))
-
-    async def status(self, scenario_id: str) -> dict[str, Any]:
-        return await self._run(_status_call(scenario_id))
-
     async def wait(
         self,
         scenario_id: str,
@@ -450,28 +589,20 @@ class AsyncClient(_Base):
             await asyncio.sleep(poll_s)
         return status
 
-    async def summary(self, scenario_id: str) -> dict[str, Any]:
-        return await self._run(_summary_call(scenario_id))
+    async def ephemerides(self, scenario_id: str) -> Any:
+        found = []
+        while True:
+            try:
+                found.append(await self.ephemeris(scenario_id, len(found) + 1))
+            except NotFound:
+                return _frames().ephemerides_dataset(found)
 
-    async def timeseries(
-        self,
-        scenario_id: str,
-        *,
-        start: str | None = None,
-        end: str | None = None,
-        stride: int = 1,
-        fields: list[str] | None = None,
-    ) -> dict[str, np.ndarray]:
-        return await self._run(_timeseries_call(scenario_id, start, end, stride, fields))
-
-    async def access(self, scenario_id: str) -> list[dict[str, Any]]:
-        return await self._run(_access_call(scenario_id))
-
-    async def ephemeris(self, scenario_id: str, satellite: int) -> dict[str, Any]:
-        return await self._run(_ephemeris_call(scenario_id, satellite))
-
-    async def oem(self, scenario_id: str, satellite: int) -> str:
-        return await self._run(_oem_call(scenario_id, satellite))
-
-    async def delete(self, scenario_id: str) -> str:
-        return await self._run(_delete_call(scenario_id))
+    async def scenarios(self, status: str | None = None) -> AsyncIterator[dict[str, Any]]:
+        params = _list_params(status)
+        while True:
+            page = await self._page(params)
+            for item in page["data"]:
+                yield item
+            if not page["next_cursor"]:
+                return
+            params["cursor"] = page["next_cursor"]

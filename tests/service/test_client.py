@@ -64,6 +64,39 @@ def test_sync_client_runs_a_scenario_and_returns_arrays(server):
     assert summary["access"]["access_rate"] > 0
 
 
+def test_client_gives_frames_with_explicit_time_scales_and_every_export(server):
+    import pandas as pd
+
+    body = small_scenario()
+    with Client(server) as lb:
+        sid = lb.submit(preset=body["preset"], overrides=body["overrides"])
+        lb.wait(sid, poll_s=0.2, progress=False)
+        frame = lb.timeseries_frame(sid, fields=["range_km", "selected_satellite"])
+        assert isinstance(frame.index, pd.DatetimeIndex) and str(frame.index.tz) == "UTC"
+        assert len(frame) == 120 and list(frame.columns) == ["range_km", "selected_satellite"]
+        assert np.array_equal(frame["range_km"].to_numpy(), lb.timeseries(sid)["range_km"])
+        plan = lb.schedule_frame(sid)
+        assert str(plan["start"].dt.tz) == "UTC"
+        assert plan.attrs["counts"]["handovers"] == lb.summary(sid)["handovers"]
+        assert "tracking_mean_efficiency" in plan
+        windows = lb.access_frame(sid)
+        assert str(windows["start"].dt.tz) == "UTC" and len(windows) == len(lb.access(sid))
+        eph = lb.ephemerides(sid)
+        assert eph.attrs["time_scale"] == "TDB" and eph["r_km"].shape == (4, 120, 3)
+        from service.client_frames import tdb_to_utc
+
+        utc = tdb_to_utc(eph["time"].values[:1])
+        assert abs((utc[0] - frame.index[0]).total_seconds()) < 1e-3  # TDB − UTC = 69.18 s
+        assert lb.spk(sid).startswith(b"DAF/SPK")
+        assert lb.czml(sid).startswith("[")
+        assert lb.bundle(sid)[:2] == b"PK"
+        assert lb.plot(sid, "power.png")[:4] == b"\x89PNG"
+        assert any(p["name"] == "paper-40-quad" for p in lb.presets())
+        sweep = lb.submit_sweep(body, {"link.transmit_power_w": [500.0, 1000.0]})
+        assert len(sweep["points"]) == 2
+        assert len(lb.sweep_frame(sweep["id"])) == 2
+
+
 def test_async_client_matches_the_sync_one(server):
     body = small_scenario(satellites=2)
 
