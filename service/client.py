@@ -224,6 +224,22 @@ def _frames() -> Any:
     return client_frames
 
 
+def _series_call(
+    sid: str,
+    decode: Callable[[dict], Any],
+    start: str | None,
+    end: str | None,
+    stride: int,
+    fields: list[str] | None,
+) -> _Call:
+    return _Call(
+        "GET",
+        _scenario(sid, "/timeseries"),
+        lambda r: decode(r.json()),
+        params=_query(start, end, stride, fields),
+    )
+
+
 def _idempotent(key: str | None) -> dict[str, str]:
     return {"Idempotency-Key": key or uuid.uuid4().hex}
 
@@ -287,14 +303,7 @@ class _Operations:
         fields: list[str] | None = None,
     ) -> Any:
         """Columns as numpy arrays, ``time`` as datetime64[ms] (UTC)."""
-        return self._run(
-            _Call(
-                "GET",
-                _scenario(scenario_id, "/timeseries"),
-                lambda r: _series(r.json()),
-                params=_query(start, end, stride, fields),
-            )
-        )
+        return self._run(_series_call(scenario_id, _series, start, end, stride, fields))
 
     def timeseries_frame(
         self,
@@ -306,14 +315,8 @@ class _Operations:
         fields: list[str] | None = None,
     ) -> Any:
         """The time series as a pandas DataFrame indexed by timezone-aware UTC ``time``."""
-        return self._run(
-            _Call(
-                "GET",
-                _scenario(scenario_id, "/timeseries"),
-                lambda r: _frames().series_frame(r.json()),
-                params=_query(start, end, stride, fields),
-            )
-        )
+        frame = _frames().series_frame
+        return self._run(_series_call(scenario_id, frame, start, end, stride, fields))
 
     def access(self, scenario_id: str) -> Any:
         """Visibility windows (JSON): sample-based start/end, refined rise/set (UTC)."""

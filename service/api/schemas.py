@@ -162,31 +162,27 @@ class PanelEfficiencyPublic(BaseModel):
     min_efficiency: float
 
 
-class BeamingIntervalPublic(BaseModel):
-    """One satellite beaming without interruption; times UTC, edges refined between
-    samples."""
+class OutagePublic(BaseModel):
+    """No satellite beaming; times UTC, edges refined between samples."""
 
-    satellite: int
     start: datetime
     end: datetime
     duration_s: float
     first_sample: int
     last_sample: int
     samples: int
+
+
+class BeamingIntervalPublic(OutagePublic):
+    """One satellite beaming without interruption; times UTC, edges refined between
+    samples."""
+
+    satellite: int
     start_elevation_deg: float
     end_elevation_deg: float
     start_range_km: float
     end_range_km: float
     panels: dict[str, PanelEfficiencyPublic]
-
-
-class OutagePublic(BaseModel):
-    start: datetime
-    end: datetime
-    duration_s: float
-    first_sample: int
-    last_sample: int
-    samples: int
 
 
 class ScheduleCountsPublic(BaseModel):

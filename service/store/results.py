@@ -216,27 +216,30 @@ class ResultStore:
             unknown = [f for f in names if f not in available]
             if unknown:
                 raise KeyError(f"unknown fields {unknown}; available: {available}")
-            first, last = start // self.chunk, max(start, stop - 1) // self.chunk
+            # Chunks are found by their own stored start and count, not by the configured
+            # chunk size, so results written with another chunk size read back the same.
             rows = (
                 s.execute(
                     select(SeriesChunk)
                     .where(
                         SeriesChunk.scenario_id == scenario_id,
                         SeriesChunk.field.in_(names),
-                        SeriesChunk.chunk >= first,
-                        SeriesChunk.chunk <= last,
+                        SeriesChunk.start < max(stop, start + 1),
+                        SeriesChunk.start + SeriesChunk.count > start,
                     )
-                    .order_by(SeriesChunk.field, SeriesChunk.chunk)
+                    .order_by(SeriesChunk.field, SeriesChunk.start)
                 )
                 .scalars()
                 .all()
             )
         parts: dict[str, list[np.ndarray]] = {n: [] for n in names}
-        offset = first * self.chunk
+        offsets: dict[str, int] = {}
         for row in rows:
+            offsets.setdefault(row.field, row.start)
             parts[row.field].append(blobs.decode(row.data, row.dtype))
         out = {}
         for name in names:
             joined = np.concatenate(parts[name]) if parts[name] else np.empty(0)
+            offset = offsets.get(name, start)
             out[name] = np.ascontiguousarray(joined[start - offset : stop - offset : stride])
         return out

@@ -46,15 +46,21 @@ def schedule(
         )
         for name, values in efficiency.items()
     }
-    intervals = [
-        {
-            "satellite": int(satellite[r]),
+
+    def row(r: int) -> dict:
+        return {
             "start_s": float(start[r]),
             "end_s": float(end[r]),
             "duration_s": float(end[r] - start[r]),
             "first_sample": int(first[r]),
             "last_sample": int(last[r]),
             "samples": int(last[r] - first[r] + 1),
+        }
+
+    intervals = [
+        {
+            "satellite": int(satellite[r]),
+            **row(r),
             "start_elevation_deg": float(np.rad2deg(el0[n])),
             "end_elevation_deg": float(np.rad2deg(el1[n])),
             "start_range_km": float(z0[n]),
@@ -66,17 +72,7 @@ def schedule(
         }
         for n, r in enumerate(beams)
     ]
-    outages = [
-        {
-            "start_s": float(start[r]),
-            "end_s": float(end[r]),
-            "duration_s": float(end[r] - start[r]),
-            "first_sample": int(first[r]),
-            "last_sample": int(last[r]),
-            "samples": int(last[r] - first[r] + 1),
-        }
-        for r in np.flatnonzero(satellite == 0)
-    ]
+    outages = [row(r) for r in np.flatnonzero(satellite == 0)]
     handovers = int(np.count_nonzero((boundary.before > 0) & (boundary.after > 0)))
     return {
         "intervals": intervals,

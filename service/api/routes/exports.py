@@ -8,14 +8,13 @@ import zipfile
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
-from typing import Annotated, Literal
 
-from fastapi import APIRouter, Query, Request, Response
+from fastapi import APIRouter, Request, Response
 from fastapi.responses import FileResponse
 from starlette.background import BackgroundTask
 
 from service.api.deps import PrincipalDep, StoreDep
-from service.api.routes.results import CSV, ORJSONResponse, wants_csv
+from service.api.routes.results import CSV, JSON_OR_CSV, FormatQuery, ORJSONResponse, wants_csv
 from service.api.schemas import SchedulePublic
 from service.exports.bundle import ZipSink, bundle_files, czml_inputs
 from service.exports.sources import stored_outputs
@@ -58,7 +57,7 @@ def _file_response(name: str, media_type: str, write: Callable[[Path], None]) ->
     "/schedule",
     response_model=SchedulePublic,
     responses={
-        200: {"content": {CSV: {"schema": {"type": "string"}}}, "description": "JSON or CSV"},
+        200: JSON_OR_CSV,
         **_NOT_READY,
     },
 )
@@ -67,7 +66,7 @@ def get_schedule(
     request: Request,
     store: StoreDep,
     principal: PrincipalDep,
-    format: Annotated[Literal["json", "csv"] | None, Query()] = None,
+    format: FormatQuery = None,
 ) -> Response:
     """Who beams when: one row per beaming interval (satellite, start, end, duration,
     elevation and range at both ends, mean and minimum efficiency per panel) and per outage,

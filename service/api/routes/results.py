@@ -74,6 +74,10 @@ def get_summary(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> S
     return SummaryPublic.model_validate(summary)
 
 
+FormatQuery = Annotated[Literal["json", "csv"] | None, Query(description="or Accept: text/csv")]
+JSON_OR_CSV = {"content": {CSV: {"schema": {"type": "string"}}}, "description": "JSON or CSV"}
+
+
 def wants_csv(request: Request, fmt: str | None) -> bool:
     if fmt is not None:
         return fmt == "csv"
@@ -104,7 +108,7 @@ def get_timeseries(
     fields: Annotated[
         str | None, Query(max_length=2000, description="comma-separated; default all")
     ] = None,
-    format: Annotated[Literal["json", "csv"] | None, Query()] = None,
+    format: FormatQuery = None,
 ) -> Response:
     """Columnar samples ``{"time": [...], "<field>": [...]}``; ``text/csv`` by ``Accept``
     or ``format=csv``. Unlinked samples have ``selected_satellite`` 0 and zero range/power."""
@@ -145,7 +149,7 @@ def get_access(
     request: Request,
     store: StoreDep,
     principal: PrincipalDep,
-    format: Annotated[Literal["json", "csv"] | None, Query()] = None,
+    format: FormatQuery = None,
 ) -> Response:
     """Per-satellite visibility windows: first and last visible sample, duration (samples ×
     step), highest elevation, and the rise and set instants refined between samples (null at

@@ -1,0 +1,28 @@
+"""Stored time series describe themselves: chunks are read by their own start and count."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from service.store import Store
+from service.submission import resolve_body, submit
+from tests.service.conftest import small_scenario
+
+
+def test_series_written_with_one_chunk_size_read_back_with_another(settings):
+    writer = Store(settings.model_copy(update={"series_chunk_samples": 64}))
+    scenario, _ = submit(writer, settings, resolve_body(small_scenario(samples=200)))
+    series = {
+        "range_km": np.linspace(100.0, 300.0, 200),
+        "selected_satellite": (np.arange(200) % 5).astype(np.int32),
+    }
+    assert writer.results.put_results(scenario.id, {"samples": 200}, series, [], {})
+    writer.close()
+    reader = Store(settings.model_copy(update={"series_chunk_samples": 100}))
+    try:
+        for first, stop, stride in [(0, 200, 1), (63, 129, 1), (70, 71, 1), (5, 199, 7)]:
+            got = reader.results.series(scenario.id, None, first, stop, stride)
+            for name, column in series.items():
+                assert np.array_equal(got[name], column[first:stop:stride]), (name, first, stop)
+    finally:
+        reader.close()
