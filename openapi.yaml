@@ -281,7 +281,9 @@ paths:
             - csv
             type: string
           - type: 'null'
+          description: 'or Accept: text/csv'
           title: Format
+        description: 'or Accept: text/csv'
       responses:
         '200':
           description: columnar JSON or CSV
@@ -325,7 +327,9 @@ paths:
             - csv
             type: string
           - type: 'null'
+          description: 'or Accept: text/csv'
           title: Format
+        description: 'or Accept: text/csv'
       responses:
         '200':
           description: JSON or CSV
@@ -490,7 +494,9 @@ paths:
             - csv
             type: string
           - type: 'null'
+          description: 'or Accept: text/csv'
           title: Format
+        description: 'or Accept: text/csv'
       responses:
         '200':
           description: JSON or CSV
@@ -1016,9 +1022,6 @@ components:
       title: BatterySpec
     BeamingIntervalPublic:
       properties:
-        satellite:
-          type: integer
-          title: Satellite
         start:
           type: string
           format: date-time
@@ -1039,6 +1042,9 @@ components:
         samples:
           type: integer
           title: Samples
+        satellite:
+          type: integer
+          title: Satellite
         start_elevation_deg:
           type: number
           title: Start Elevation Deg
@@ -1058,13 +1064,13 @@ components:
           title: Panels
       type: object
       required:
-      - satellite
       - start
       - end
       - duration_s
       - first_sample
       - last_sample
       - samples
+      - satellite
       - start_elevation_deg
       - end_elevation_deg
       - start_range_km
@@ -1546,6 +1552,7 @@ components:
       - last_sample
       - samples
       title: OutagePublic
+      description: No satellite beaming; times UTC, edges refined between samples.
     PanelEfficiencyPublic:
       properties:
         mean_efficiency:

@@ -166,7 +166,7 @@ def get_bundle(
     )
 
     def write(path: Path) -> None:
-        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED, compresslevel=1) as archive:
             bundle_files(out, ZipSink(archive))
 
     return _file_response(f"{scenario_id}.zip", "application/zip", write)
