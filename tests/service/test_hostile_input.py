@@ -296,7 +296,7 @@ def test_projected_panel_power_memory_does_not_grow_with_the_satellites():
     rng = np.random.default_rng(5)
 
     def peak_bytes(satellites: int) -> int:
-        w = rng.uniform(0.3, 3.0, size=(satellites, 39_360))  # full window
+        w = rng.uniform(0.3, 3.0, size=(satellites, 20_000))  # both beyond one chunk
         psi = rng.uniform(0.0, np.pi / 2, size=w.shape)
         tracemalloc.start()
         link.capture_fraction(w, 1.0, psi, "projected")
