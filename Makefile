@@ -19,6 +19,8 @@ run: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check service workers migrations tests benchmarks
+	$(BIN)/ruff format --check service workers migrations tests benchmarks
+	$(BIN)/lint-imports
 
 # The docs-page test drives Debian's headless Chromium; install it when it is missing.
 browser:

@@ -16,7 +16,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from service.designs import DesignRequest, chosen_k, meets, search_in_process
+from service.design_search import search_in_process
+from service.designs import DesignRequest, chosen_k, meets
 
 
 def main() -> None:

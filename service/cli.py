@@ -47,7 +47,7 @@ def _load_spec(args: argparse.Namespace):
 
 def cmd_run(args: argparse.Namespace) -> None:
     from service.exports.bundle import DirectorySink, bundle_files
-    from service.exports.sources import run_outputs
+    from service.exports.in_process import run_outputs
     from workers.pipeline import run_scenario
 
     spec = _load_spec(args)
@@ -87,7 +87,8 @@ def cmd_submit(args: argparse.Namespace) -> None:
 def cmd_design(args: argparse.Namespace) -> None:
     from pydantic import ValidationError
 
-    from service.designs import DesignRequest, chosen_k, search_in_process
+    from service.design_search import search_in_process
+    from service.designs import DesignRequest, chosen_k
 
     try:
         req = DesignRequest.model_validate(json.loads(Path(args.file).read_text()))

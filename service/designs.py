@@ -22,7 +22,6 @@ __all__ = [
     "chosen_k",
     "design_bodies",
     "meets",
-    "search_in_process",
 ]
 
 MAX_CANDIDATES = 64
@@ -128,28 +127,3 @@ def chosen_k(rows: list[tuple[int, str, dict[str, Any]]], req: Requirement) -> i
         if status == "succeeded" and meets(metrics, req):
             return k
     return None
-
-
-def search_in_process(
-    req: DesignRequest,
-    cache: dict | None = None,
-    link: dict | None = None,
-    stop_at_first: bool = True,
-) -> list[tuple[int, str, dict[str, Any]]]:
-    """Run the candidates in-process in ascending K (sharing ``cache``, propagation key →
-    record); stops at the first K that meets the requirement unless ``stop_at_first`` is off.
-    Returns (K, status, flattened metrics) rows."""
-    from service.submission import resolve_body
-    from service.sweeps import metrics_row
-    from workers.pipeline import run_scenario
-
-    cache = {} if cache is None else cache
-    rows = []
-    for k, body in design_bodies(req):
-        if link:
-            body = {**body, "link": link}
-        _, result = run_scenario(resolve_body(body), cache=cache)
-        rows.append((k, "succeeded", metrics_row(result.summary)))
-        if stop_at_first and meets(rows[-1][2], req.requirement):
-            break
-    return rows

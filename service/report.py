@@ -39,7 +39,7 @@ def reproduce(
     """Run every preset (sharing ephemerides), write each one's tables (``bundle_files``
     without the ephemeris files) and ``report.md`` with the study's tables computed by us."""
     from service.exports.bundle import DirectorySink, bundle_files
-    from service.exports.sources import run_outputs
+    from service.exports.in_process import run_outputs
     from workers.pipeline import run_scenario
 
     cache: dict = {}

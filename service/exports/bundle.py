@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import tempfile
 import zipfile
 from collections.abc import Callable, Iterable, Iterator
@@ -35,8 +36,17 @@ from service.exports.tables import (
 )
 from service.oem import write_oem
 from service.time_grid import utc_epoch
+from workers.astro.constants import GM_MOON_DE440_KM3_S2
 
-__all__ = ["DirectorySink", "ScenarioOutputs", "ZipSink", "bundle_files", "czml_inputs"]
+__all__ = [
+    "POINTS_PER_ORBIT",
+    "DirectorySink",
+    "ScenarioOutputs",
+    "ZipSink",
+    "bundle_files",
+    "czml_inputs",
+    "thinning_stride",
+]
 
 
 @dataclass(frozen=True)
@@ -90,10 +100,20 @@ def _json_bytes(value: Any) -> bytes:
     return (json.dumps(value, indent=2) + "\n").encode()
 
 
-def czml_inputs(out: ScenarioOutputs) -> dict[str, Any]:
-    """The arguments of ``service.exports.czml.scene``: thinned states, rover, beams."""
-    from service.exports.czml import thinning_stride
+POINTS_PER_ORBIT = 32
 
+
+def thinning_stride(r_km: np.ndarray, step_s: float) -> int:
+    """Every how many samples a path keeps one: ``POINTS_PER_ORBIT`` per period of the
+    satellite at the mean radius of ``r_km`` (2π √(a³/μ))."""
+    a_km = float(np.mean(np.linalg.norm(r_km, axis=-1)))
+    period_s = 2 * math.pi * math.sqrt(a_km**3 / GM_MOON_DE440_KM3_S2)
+    return max(1, int(period_s / POINTS_PER_ORBIT // step_s))
+
+
+def czml_inputs(out: ScenarioOutputs) -> dict[str, Any]:
+    """The arguments of ``service.exports.czml.scene`` (which runs in the render process):
+    states thinned to ``POINTS_PER_ORBIT`` per orbit, the rover, the beams."""
     spec = out.spec
     first_states = out.read_states(1)[1]
     stride = thinning_stride(first_states[:, :3], spec["step_s"])

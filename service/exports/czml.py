@@ -2,10 +2,11 @@
 
 Positions are in the Moon's fixed frame (``MOON_ME``, metres; CZML ``referenceFrame:
 FIXED``), which is the globe frame of a Cesium viewer whose globe is the Moon
-(``Cesium.Ellipsoid.MOON``; see docs/exports.md). Each satellite's path is thinned to
-``POINTS_PER_ORBIT`` samples per orbital period (Lagrange degree 5 between them, far below a
-pixel); the rover is a fixed point; each satellite's beam is a line to the rover, available
-exactly over the schedule's beaming intervals of that satellite. Built with czml3.
+(``Cesium.Ellipsoid.MOON``; see docs/exports.md). Each satellite's path comes thinned to
+``service.exports.bundle.POINTS_PER_ORBIT`` samples per orbital period (Lagrange degree 5
+between them, far below a pixel); the rover is a fixed point; each satellite's beam is a
+line to the rover, available exactly over the schedule's beaming intervals of that
+satellite. Built with czml3.
 """
 
 from __future__ import annotations
@@ -15,19 +16,7 @@ from datetime import datetime, timedelta
 
 import numpy as np
 
-__all__ = ["POINTS_PER_ORBIT", "scene", "thinning_stride"]
-
-POINTS_PER_ORBIT = 32
-
-
-def thinning_stride(r_km: np.ndarray, step_s: float) -> int:
-    """Every how many samples a path keeps one: ``POINTS_PER_ORBIT`` per period of the
-    satellite at the mean radius of ``r_km`` (2π √(a³/μ))."""
-    from workers.astro.constants import GM_MOON_DE440_KM3_S2
-
-    a_km = float(np.mean(np.linalg.norm(r_km, axis=-1)))
-    period_s = 2 * math.pi * math.sqrt(a_km**3 / GM_MOON_DE440_KM3_S2)
-    return max(1, int(period_s / POINTS_PER_ORBIT // step_s))
+__all__ = ["scene"]
 
 
 def scene(

@@ -1,9 +1,8 @@
-"""Where a bundle's pieces come from: the store (the API) or an in-process run (the CLI)."""
+"""A bundle's pieces from the store (the API); ``service.exports.in_process`` has the CLI's."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,12 +11,7 @@ from service.store import EphemerisUnavailable, Store
 from service.store.tables import Scenario
 from service.time_grid import tdb_offsets
 
-if TYPE_CHECKING:
-    from service.spec import ScenarioSpec
-    from workers.astro.propagation import Ephemeris
-    from workers.pipeline import AnalysisResult
-
-__all__ = ["run_outputs", "stored_outputs"]
+__all__ = ["stored_outputs"]
 
 
 def stored_outputs(
@@ -49,31 +43,4 @@ def stored_outputs(
         render_scene=render_scene,
         software_version=scenario.software_version,
         data_manifest=scenario.data_manifest,
-    )
-
-
-def run_outputs(spec: ScenarioSpec, eph: Ephemeris, result: AnalysisResult) -> ScenarioOutputs:
-    """An in-process run (``lunarbeam run --out``): everything is already in memory."""
-    from service.exports.czml import scene
-    from workers.astro.data import data_manifest
-    from workers.satellites import SOFTWARE_VERSION
-
-    def read_states(n: int) -> tuple[np.ndarray, np.ndarray]:
-        k = n - 1
-        end = int(eph.impact_index[k]) if eph.impact_index[k] >= 0 else eph.t_tdb_s.size
-        return eph.t_tdb_s[:end], np.hstack([eph.r_km[k, :end], eph.v_km_s[k, :end]])
-
-    return ScenarioOutputs(
-        label=spec.name,
-        spec=spec.model_dump(mode="json", exclude_none=True),
-        summary=result.summary,
-        fields=list(result.series),
-        windows=result.windows,
-        schedule=result.schedule,
-        satellites=eph.r_km.shape[0],
-        read_series=lambda first, stop: {k: v[first:stop] for k, v in result.series.items()},
-        read_states=read_states,
-        render_scene=scene,
-        software_version=SOFTWARE_VERSION,
-        data_manifest=data_manifest(),
     )

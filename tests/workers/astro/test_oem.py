@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from service.oem import write_oem
-from workers.astro.oem import OemError, objects, parse_oem, states_on_grid
+from workers.astro.oem import OemError, objects, parse_oem
+from workers.astro.oem_grid import states_on_grid
 from workers.astro.time import SampleGrid, parse_utc
 
 MM_KM = 1e-6

@@ -1,0 +1,35 @@
+"""A design search run in-process (``lunarbeam design``, benchmarks): the candidates of
+``service.designs`` through the whole pipeline here, not through the service."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from service.designs import DesignRequest, design_bodies, meets
+from service.submission import resolve_body
+from service.sweeps import metrics_row
+from workers.pipeline import run_scenario
+
+__all__ = ["search_in_process"]
+
+
+def search_in_process(
+    req: DesignRequest,
+    cache: dict | None = None,
+    link: dict | None = None,
+    stop_at_first: bool = True,
+) -> list[tuple[int, str, dict[str, Any]]]:
+    """Run the candidates in-process in ascending K (sharing ``cache``, propagation key →
+    record); stops at the first K that meets the requirement unless ``stop_at_first`` is off.
+    Returns (K, status, flattened metrics) rows."""
+
+    cache = {} if cache is None else cache
+    rows = []
+    for k, body in design_bodies(req):
+        if link:
+            body = {**body, "link": link}
+        _, result = run_scenario(resolve_body(body), cache=cache)
+        rows.append((k, "succeeded", metrics_row(result.summary)))
+        if stop_at_first and meets(rows[-1][2], req.requirement):
+            break
+    return rows
