@@ -37,6 +37,8 @@ from typing import Any
 import httpx
 import numpy as np
 
+from service.status import FINISHED, ScenarioStatus
+
 __all__ = [
     "AsyncClient",
     "Client",
@@ -49,7 +51,7 @@ __all__ = [
     "Unauthorized",
 ]
 
-FINAL = ("succeeded", "failed", "cancelled")
+FINAL = tuple(FINISHED)
 
 
 class LunarBeamError(Exception):
@@ -176,7 +178,7 @@ class _Waiter:
         timed_out = self.deadline is not None and time.monotonic() > self.deadline
         if self.progress and (final or timed_out):
             sys.stderr.write("\n")
-        if final and status["status"] != "succeeded":
+        if final and status["status"] != ScenarioStatus.SUCCEEDED:
             raise ScenarioFailed(status)
         if not final and timed_out:
             raise TimeoutError(f"scenario {status['id']} still {status['status']}")

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from service.designs import DesignRequest, design_bodies, meets
+from service.status import ScenarioStatus
 from service.submission import resolve_body
 from service.sweeps import metrics_row
 from workers.pipeline import run_scenario
@@ -29,7 +30,7 @@ def search_in_process(
         if link:
             body = {**body, "link": link}
         _, result = run_scenario(resolve_body(body), cache=cache)
-        rows.append((k, "succeeded", metrics_row(result.summary)))
+        rows.append((k, ScenarioStatus.SUCCEEDED, metrics_row(result.summary)))
         if stop_at_first and meets(rows[-1][2], req.requirement):
             break
     return rows

@@ -15,6 +15,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from service.spec import ForceModelSpec, UtcDatetime
+from service.status import LIVE, ScenarioStatus
 
 __all__ = [
     "DesignRequest",
@@ -122,8 +123,8 @@ def meets(metrics: dict[str, Any], req: Requirement) -> bool:
 def chosen_k(rows: list[tuple[int, str, dict[str, Any]]], req: Requirement) -> int | None:
     """Smallest K meeting ``req`` once every smaller K has finished; None before or if none."""
     for k, status, metrics in sorted(rows, key=lambda row: row[0]):
-        if status in ("queued", "running"):
+        if status in LIVE:
             return None
-        if status == "succeeded" and meets(metrics, req):
+        if status == ScenarioStatus.SUCCEEDED and meets(metrics, req):
             return k
     return None

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from importlib.metadata import version
 
 import numpy as np
 
@@ -16,7 +17,7 @@ from workers.mission.constellation import ElementSet, study_layout, walker
 
 __all__ = ["SOFTWARE_VERSION", "element_set", "propagation_keys"]
 
-SOFTWARE_VERSION = "0.1.0"
+SOFTWARE_VERSION = version("lunarbeam")  # from the package metadata (pyproject.toml)
 
 
 def element_set(spec: ScenarioSpec) -> ElementSet:

@@ -19,6 +19,7 @@ from sqlalchemy.dialects.postgresql import insert as postgresql_insert
 from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.orm import Session
 
+from service.status import LIVE, ScenarioStatus
 from service.store import blobs
 from service.store.database import Database
 from service.store.db import now_utc
@@ -133,7 +134,7 @@ class ResultStore:
         wrote."""
         with self.db.write() as s:
             scenario = s.get(Scenario, scenario_id, with_for_update=True)
-            if scenario is None or scenario.status not in ("queued", "running"):
+            if scenario is None or scenario.status not in LIVE:
                 return False
             self._add_results(s, scenario, summary, series, windows, schedule)
             return True
@@ -174,7 +175,7 @@ class ResultStore:
                 created_at=now,
             )
         )
-        scenario.status, scenario.stage, scenario.progress = "succeeded", "done", 1.0
+        scenario.status, scenario.stage, scenario.progress = ScenarioStatus.SUCCEEDED, "done", 1.0
         scenario.started_at = scenario.started_at or now
         scenario.finished_at = now
 
@@ -183,7 +184,7 @@ class ResultStore:
         status = s.scalar(select(Scenario.status).where(Scenario.id == scenario_id))
         if status is None:
             raise ScenarioNotFound(scenario_id)
-        if status != "succeeded":
+        if status != ScenarioStatus.SUCCEEDED:
             raise ResultsNotReady(scenario_id, status)
 
     def summary(self, scenario_id: str) -> tuple[dict, list[str]]:

@@ -9,13 +9,12 @@ from datetime import datetime
 
 from sqlalchemy import delete, select
 
+from service.status import FINISHED
 from service.store.database import Database
 from service.store.oem_texts import purge_unused
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario, Sweep
 
 __all__ = ["Purged", "purge_before"]
-
-FINISHED = ("succeeded", "failed", "cancelled")
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ from typing import Any
 from sqlalchemy import Select, delete, func, select, text, tuple_, update
 from sqlalchemy.orm import Session, defer
 
+from service.status import LIVE, ScenarioStatus
 from service.store import oem_texts
 from service.store.database import Database
 from service.store.db import now_utc
@@ -26,7 +27,7 @@ from service.store.idempotency import create_once, made_under
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario
 
 __all__ = [
-    "ACTIVE",
+    "LIVE",
     "LiveScenario",
     "NewScenario",
     "ProgressUpdate",
@@ -34,8 +35,6 @@ __all__ = [
     "ScenarioPage",
     "ScenarioStore",
 ]
-
-ACTIVE = ("queued", "running")
 
 
 @dataclass(frozen=True)
@@ -156,7 +155,7 @@ class ScenarioStore:
         since = now_utc() - timedelta(seconds=60.0)
         active, active_work = s.execute(
             select(func.count(), func.coalesce(func.sum(Scenario.satellite_samples), 0)).where(
-                Scenario.owner == owner, Scenario.status.in_(ACTIVE)
+                Scenario.owner == owner, Scenario.status.in_(LIVE)
             )
         ).one()
         recent, oldest = s.execute(
@@ -212,7 +211,7 @@ class ScenarioStore:
         scenario = Scenario(
             id=str(uuid.uuid4()),
             name=new.name,
-            status="queued",
+            status=ScenarioStatus.QUEUED,
             stage="queued",
             progress=0.0,
             spec=oem_texts.stow(s, new.spec),
@@ -271,9 +270,9 @@ class ScenarioStore:
             ).first()
             if scenario is None:
                 raise ScenarioNotFound(scenario_id)
-            if scenario.status in ACTIVE:
+            if scenario.status in LIVE:
                 scenario.status, scenario.stage, scenario.finished_at = (
-                    "cancelled",
+                    ScenarioStatus.CANCELLED,
                     "cancelled",
                     now,
                 )
@@ -288,7 +287,7 @@ class ScenarioStore:
         with self.db.read() as s:
             rows = s.execute(
                 select(Scenario.id, Scenario.name, Scenario.status, Scenario.satellite_keys)
-                .where(Scenario.status.in_(ACTIVE))
+                .where(Scenario.status.in_(LIVE))
                 .order_by(Scenario.created_at, Scenario.id)
             ).all()
         return [LiveScenario(r.id, r.name, r.status, list(r.satellite_keys)) for r in rows]
@@ -314,10 +313,10 @@ class ScenarioStore:
             for u in updates:
                 values: dict[str, Any] = {"stage": u.stage, "progress": min(0.999, u.progress)}
                 if u.started:
-                    values["status"] = "running"
+                    values["status"] = ScenarioStatus.RUNNING
                 s.execute(
                     update(Scenario)
-                    .where(Scenario.id == u.scenario_id, Scenario.status.in_(ACTIVE))
+                    .where(Scenario.id == u.scenario_id, Scenario.status.in_(LIVE))
                     .values(**values)
                 )
                 if u.started:
@@ -333,8 +332,10 @@ class ScenarioStore:
         with self.db.write() as s:
             done = s.execute(
                 update(Scenario)
-                .where(Scenario.id == scenario_id, Scenario.status.in_(ACTIVE))
-                .values(status="failed", stage="failed", error=message, finished_at=now)
+                .where(Scenario.id == scenario_id, Scenario.status.in_(LIVE))
+                .values(
+                    status=ScenarioStatus.FAILED, stage="failed", error=message, finished_at=now
+                )
             )
             return done.rowcount > 0
 
@@ -343,11 +344,15 @@ class ScenarioStore:
         succeeded."""
         with self.db.read() as s:
             queued = s.scalar(
-                select(func.count()).select_from(Scenario).where(Scenario.status == "queued")
+                select(func.count())
+                .select_from(Scenario)
+                .where(Scenario.status == ScenarioStatus.QUEUED)
             )
             rows = s.execute(
                 select(Scenario.started_at, Scenario.finished_at)
-                .where(Scenario.status == "succeeded", Scenario.started_at.is_not(None))
+                .where(
+                    Scenario.status == ScenarioStatus.SUCCEEDED, Scenario.started_at.is_not(None)
+                )
                 .order_by(Scenario.finished_at.desc())
                 .limit(1000)
             ).all()
@@ -357,5 +362,5 @@ class ScenarioStore:
     def active_keys(self) -> set[str]:
         """Ephemeris keys that queued or running scenarios still need."""
         with self.db.read() as s:
-            rows = s.scalars(select(Scenario.satellite_keys).where(Scenario.status.in_(ACTIVE)))
+            rows = s.scalars(select(Scenario.satellite_keys).where(Scenario.status.in_(LIVE)))
             return {k for keys in rows for k in keys}

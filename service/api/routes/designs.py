@@ -12,6 +12,7 @@ from service.api.deps import IdempotencyKeyDep, PrincipalDep, SettingsDep, Store
 from service.api.errors import ProblemError
 from service.api.routes.sweeps import sweep_table_and_base
 from service.designs import DesignRequest, Requirement, chosen_k, design_bodies, meets
+from service.status import ScenarioStatus
 from service.store import Store
 from service.sweeps import submit_points
 
@@ -45,7 +46,7 @@ def _view(store: Store, design_id: str, owner: str | None) -> DesignPublic:
             k=p.values["K"],
             scenario_id=p.scenario_id,
             status=p.status,
-            meets=meets(p.metrics, req) if p.status == "succeeded" else None,
+            meets=meets(p.metrics, req) if p.status == ScenarioStatus.SUCCEEDED else None,
             metrics=p.metrics,
         )
         for p in table.points

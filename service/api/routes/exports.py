@@ -21,6 +21,7 @@ from service.exports.sources import stored_outputs
 from service.exports.spk import write_spk
 from service.exports.tables import csv_text, schedule_rows, schedule_table
 from service.problems import ProblemError
+from service.status import ScenarioStatus
 from service.store import Principal, ResultsNotReady, Store
 from service.store.tables import Scenario
 
@@ -31,7 +32,7 @@ _NOT_READY = {409: {"description": "scenario not finished"}}
 
 def _succeeded(store: Store, scenario_id: str, principal: Principal) -> Scenario:
     scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != "succeeded":
+    if scenario.status != ScenarioStatus.SUCCEEDED:
         raise ResultsNotReady(scenario_id, scenario.status)
     return scenario
 

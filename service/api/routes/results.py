@@ -25,6 +25,7 @@ from service.api.schemas import (
 from service.exports.tables import ACCESS_COLUMNS, access_rows, csv_text
 from service.oem import tdb_iso, write_oem
 from service.plot_kinds import PLOT_FIELDS, PLOTS
+from service.status import ScenarioStatus
 from service.store import EphemerisUnavailable, Principal, ResultsNotReady, Store
 from service.store.tables import Scenario
 from service.time_grid import sample_times_iso, samples_between, tdb_offsets
@@ -51,7 +52,7 @@ def _succeeded_window(
 ) -> tuple[Scenario, int, int]:
     """The caller's succeeded scenario and the [first, stop) samples of the window."""
     scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != "succeeded":
+    if scenario.status != ScenarioStatus.SUCCEEDED:
         raise ResultsNotReady(scenario_id, scenario.status)
     spec = scenario.spec
     try:
@@ -182,7 +183,7 @@ def get_ephemeris(
 ) -> Response:
     """Satellite ``n`` (from 1): MOON_ICRF positions (km) and velocities (km/s) on the grid."""
     scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != "succeeded":
+    if scenario.status != ScenarioStatus.SUCCEEDED:
         raise ResultsNotReady(scenario_id, scenario.status)
     keys = scenario.satellite_keys
     if not 1 <= n <= len(keys):

@@ -19,6 +19,7 @@ from service.api.deps import (
     idempotency_of,
 )
 from service.api.errors import ProblemError
+from service.status import LIVE, ScenarioStatus, SweepStatus
 from service.store import ResultsNotReady, Store
 from service.sweeps import SweepCreate, create_sweep, metrics_row
 
@@ -107,11 +108,11 @@ def sweep_table_and_base(
         sc = scenarios.get(p["scenario_id"])
         state = sc.status if sc is not None else "deleted"
         summary = None
-        if state == "succeeded":
+        if state == ScenarioStatus.SUCCEEDED:
             try:
                 summary, _ = store.results.summary(sc.id)
             except ResultsNotReady:
-                state = "running"
+                state = ScenarioStatus.RUNNING
         points.append(
             SweepPoint(
                 values=p["values"],
@@ -122,11 +123,11 @@ def sweep_table_and_base(
         )
     states = {p.status for p in points}
     overall = (
-        "succeeded"
-        if states == {"succeeded"}
-        else "running"
-        if states & {"queued", "running"}
-        else "failed"
+        SweepStatus.SUCCEEDED
+        if states == {ScenarioStatus.SUCCEEDED}
+        else SweepStatus.RUNNING
+        if states & set(LIVE)
+        else SweepStatus.FAILED
     )
     table = SweepPublic(
         id=sweep.id,
@@ -192,7 +193,7 @@ def get_sweep_plot(
     done = [p for p in table.points if metric in p.metrics]
     if not done:
         raise ProblemError(
-            409 if table.status == "running" else 422,
+            409 if table.status == SweepStatus.RUNNING else 422,
             "No data to plot",
             f"no finished point has the metric {metric!r}",
         )
