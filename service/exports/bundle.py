@@ -64,7 +64,7 @@ class ScenarioOutputs:
     satellites: int
     read_series: Callable[[int, int], dict[str, np.ndarray]]
     read_states: Callable[[int], tuple[np.ndarray, np.ndarray]]
-    render_scene: Callable[..., str]
+    render_scene: Callable[..., str] | None
     software_version: str
     data_manifest: list[dict[str, str]]
 
@@ -175,7 +175,8 @@ def _members(
         [f"LunarBeam {out.software_version}: scenario {out.label}", "Centre MOON (301), J2000."],
     )
     yield "ephemeris.bsp", _file_blocks(kernel)
-    yield "scene.czml", [out.render_scene(**czml_inputs(out)).encode()]
+    if out.render_scene is not None:
+        yield "scene.czml", [out.render_scene(**czml_inputs(out)).encode()]
 
 
 def _file_blocks(path: Path, size: int = 1 << 20) -> Iterator[bytes]:

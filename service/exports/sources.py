@@ -15,9 +15,10 @@ __all__ = ["stored_outputs"]
 
 
 def stored_outputs(
-    store: Store, scenario: Scenario, render_scene: Callable[..., str]
+    store: Store, scenario: Scenario, render_scene: Callable[..., str] | None = None
 ) -> ScenarioOutputs:
-    """A succeeded stored scenario; series and ephemerides are read when a file needs them."""
+    """A succeeded stored scenario; series and ephemerides are read when a file needs them
+    (``render_scene`` draws the CZML; not needed for the kernel alone)."""
     spec, sid = scenario.spec, scenario.id
     summary, fields = store.results.summary(sid)
     t_tdb = tdb_offsets(spec["epoch"], spec["step_s"], spec["samples"])

@@ -104,7 +104,7 @@ def get_spk(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> FileR
     """The whole constellation as one SPICE SPK kernel (for GMAT, STK, FreeFlyer,
     Cosmographia; see docs/exports.md)."""
     scenario = _succeeded(store, scenario_id, principal)
-    out = stored_outputs(store, scenario, render_scene=_no_scene)
+    out = stored_outputs(store, scenario)
     comments = [f"LunarBeam {scenario.software_version}: scenario {scenario_id}"]
     numbers = list(range(1, out.satellites + 1))
     return _file_response(
@@ -112,10 +112,6 @@ def get_spk(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> FileR
         "application/octet-stream",
         lambda path: write_spk(path, numbers, out.read_states, comments),
     )
-
-
-def _no_scene(**_: object) -> str:
-    raise AssertionError("the kernel needs no scene")
 
 
 @router.get(
@@ -134,10 +130,7 @@ def get_czml(
     """A CZML scene for Cesium with the Moon as its globe: satellite paths, the rover, and
     the beam from the beaming satellite to the rover during each beaming interval."""
     scenario = _succeeded(store, scenario_id, principal)
-    out = stored_outputs(
-        store, scenario, render_scene=partial(request.app.state.renderer, "czml.scene")
-    )
-    text = out.render_scene(**czml_inputs(out))
+    text = request.app.state.renderer("czml.scene", **czml_inputs(stored_outputs(store, scenario)))
     return Response(
         text,
         media_type="application/json",
