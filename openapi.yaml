@@ -2186,7 +2186,9 @@ components:
       description: 'What a station-keeping estimate must hold: the phase within ±phase_tolerance_deg of
         the
 
-        nominal slot and the altitude above min_altitude_km (issue 7''s first-order model).'
+        nominal slot and the altitude above min_altitude_km (the first-order Δv estimate of
+
+        docs/metrics.md, summary ``station_keeping``).'
     StudyConstellation:
       properties:
         frame:

@@ -213,7 +213,8 @@ class SelectionSpec(_Model):
 
 class StationKeepingSpec(_Model):
     """What a station-keeping estimate must hold: the phase within ±phase_tolerance_deg of the
-    nominal slot and the altitude above min_altitude_km (issue 7's first-order model)."""
+    nominal slot and the altitude above min_altitude_km (the first-order Δv estimate of
+    docs/metrics.md, summary ``station_keeping``)."""
 
     phase_tolerance_deg: float = Field(5.0, gt=0.0, le=180.0)
     min_altitude_km: float = Field(30.0, ge=0.0, le=5000.0)
