@@ -69,9 +69,9 @@ def csv_frame(text: str) -> pd.DataFrame:
 def tdb_to_utc(epochs_tdb: np.ndarray) -> pd.DatetimeIndex:
     """TDB epochs (naive datetime64) as timezone-aware UTC instants (leap seconds and the
     periodic TDB − TT term applied; the inverse of how the service builds its grid)."""
-    from workers.astro.time import utc_from_tdb_s
+    from workers.astro.time import J2000_TDB, utc_from_tdb_s
 
-    j2000 = np.datetime64("2000-01-01T12:00:00", "us")
+    j2000 = np.datetime64(J2000_TDB, "us")
     seconds = (np.asarray(epochs_tdb, dtype="datetime64[us]") - j2000) / np.timedelta64(1, "s")
     return pd.DatetimeIndex([utc_from_tdb_s(float(s)) for s in seconds], name="time_utc")
 

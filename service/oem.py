@@ -6,20 +6,13 @@ epochs (TIME_SYSTEM = TDB: our sample grid is uniform in TDB, so the epochs are 
 
 from __future__ import annotations
 
-from datetime import UTC, datetime, timedelta
+from datetime import UTC, datetime
 
 import numpy as np
 
-__all__ = ["tdb_iso", "write_oem"]
+from workers.astro.time import tdb_iso
 
-_J2000_TDB = datetime(2000, 1, 1, 12, 0, 0)
-
-
-def tdb_iso(t_tdb_s: np.ndarray) -> list[str]:
-    """ISO 8601 TDB calendar strings (µs resolution, no zone letter) of TDB s past J2000."""
-    base = np.datetime64(_J2000_TDB, "us")
-    stamps = base + np.round(np.asarray(t_tdb_s) * 1e6).astype("timedelta64[us]")
-    return list(np.datetime_as_string(stamps, unit="us"))
+__all__ = ["write_oem"]
 
 
 def write_oem(
@@ -54,8 +47,3 @@ def write_oem(
         for e, s in zip(epochs, states, strict=True)
     ]
     return "\n".join(lines + body) + "\n"
-
-
-def tdb_s_from_iso(text: str) -> float:
-    """Inverse of :func:`tdb_iso` for one epoch."""
-    return (datetime.fromisoformat(text) - _J2000_TDB) / timedelta(seconds=1)

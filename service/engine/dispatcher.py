@@ -38,7 +38,7 @@ from service.engine.planning import Batch, plan_scenario
 from service.engine.remote import run as run_remote
 from service.settings import Settings
 from service.store import LiveScenario, ProgressUpdate, Store
-from service.store.db import now_utc
+from service.store.engine import now_utc
 from service.store.retention import purge_before
 from workers.satellites import SOFTWARE_VERSION
 from workers.task_protocol import EVENT_TOPIC, analysis_key, cancel_event_name

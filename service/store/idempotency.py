@@ -16,7 +16,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service.store.database import Database
-from service.store.db import now_utc
+from service.store.engine import now_utc
 from service.store.errors import IdempotencyConflict
 from service.store.tables import IdempotencyRecord
 

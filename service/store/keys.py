@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from sqlalchemy import select
 
 from service.store.database import Database
-from service.store.db import now_utc
+from service.store.engine import now_utc
 from service.store.tables import ApiKey
 
 __all__ = ["KeyStore", "NewKey", "Principal"]

@@ -22,7 +22,7 @@ from sqlalchemy.orm import Session
 from service.status import LIVE, ScenarioStatus
 from service.store import blobs
 from service.store.database import Database
-from service.store.db import now_utc
+from service.store.engine import now_utc
 from service.store.errors import ResultsNotReady, ScenarioNotFound
 from service.store.tables import EphemerisEntry, Result, Scenario, SeriesChunk
 

@@ -21,7 +21,7 @@ from sqlalchemy.orm import Session, defer
 from service.status import LIVE, ScenarioStatus
 from service.store import oem_texts
 from service.store.database import Database
-from service.store.db import now_utc
+from service.store.engine import now_utc
 from service.store.errors import QuotaExceeded, ScenarioNotFound
 from service.store.idempotency import create_once, made_under
 from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario

@@ -13,7 +13,7 @@ import httpx
 import pytest
 from sqlalchemy import func, select
 
-from service.store.db import now_utc
+from service.store.engine import now_utc
 from service.store.retention import purge_before
 from service.store.tables import OemText
 from tests.service.conftest import small_scenario

@@ -19,11 +19,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from workers.astro.time import tdb_s_from_utc_array
+from workers.astro.time import J2000_TDB, tdb_s_from_utc_array
 
 __all__ = ["OemError", "OemSegment", "object_count", "objects", "parse_oem"]
 
-_J2000_TDB = datetime(2000, 1, 1, 12, 0, 0)
 _SECOND = timedelta(seconds=1)
 MAX_DEGREE = 15
 MAX_RECORDS = 400_000
@@ -82,7 +81,7 @@ def _epoch(text: str, system: str, where: str) -> datetime:
 def _tdb_seconds(epochs: list[datetime], system: str) -> np.ndarray:
     """TDB seconds past J2000 of naive epochs in ``system`` (TDB or UTC)."""
     if system == "TDB":
-        return np.fromiter(((e - _J2000_TDB) / _SECOND for e in epochs), float, len(epochs))
+        return np.fromiter(((e - J2000_TDB) / _SECOND for e in epochs), float, len(epochs))
     return tdb_s_from_utc_array([e.replace(tzinfo=UTC) for e in epochs])
 
 

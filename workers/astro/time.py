@@ -21,9 +21,11 @@ import numpy as np
 from workers.astro.constants import DAY_S
 
 __all__ = [
+    "J2000_TDB",
     "SampleGrid",
     "parse_utc",
     "tai_minus_utc_s",
+    "tdb_iso",
     "tdb_minus_tt_s",
     "tdb_s_from_utc",
     "tdb_s_from_utc_array",
@@ -31,6 +33,7 @@ __all__ = [
 ]
 
 TT_MINUS_TAI_S = 32.184
+J2000_TDB = datetime(2000, 1, 1, 12, 0, 0)  # the J2000 epoch as a TDB calendar time (naive)
 _J2000_UTC = datetime(2000, 1, 1, 11, 58, 55, 816000, tzinfo=UTC)  # 12:00 TT as UTC
 
 # (first UTC day the offset applies, TAI − UTC in s). IERS Bulletin C; before 1972 not supported.
@@ -119,6 +122,14 @@ def tdb_s_from_utc_array(epochs_utc: Sequence[datetime]) -> np.ndarray:
     tai_minus_utc = _LEAP_TAI_MINUS_UTC_S[np.searchsorted(_LEAP_ELAPSED_S, elapsed_s, "right") - 1]
     tt_s = elapsed_s + (tai_minus_utc - 32.0)
     return tt_s + tdb_minus_tt_s(tt_s)
+
+
+def tdb_iso(t_tdb_s: np.ndarray) -> list[str]:
+    """ISO 8601 TDB calendar strings (µs resolution, no zone letter) of TDB s past J2000
+    (the OEM exports' epochs and the ephemeris route's ``time``)."""
+    base = np.datetime64(J2000_TDB, "us")
+    stamps = base + np.round(np.asarray(t_tdb_s) * 1e6).astype("timedelta64[us]")
+    return list(np.datetime_as_string(stamps, unit="us"))
 
 
 def utc_from_tdb_s(t_tdb_s: float) -> datetime:

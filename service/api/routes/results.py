@@ -23,12 +23,13 @@ from service.api.schemas import (
     TimeseriesPublic,
 )
 from service.exports.tables import ACCESS_COLUMNS, access_rows, csv_text
-from service.oem import tdb_iso, write_oem
+from service.oem import write_oem
 from service.plot_kinds import PLOT_FIELDS, PLOTS
 from service.status import ScenarioStatus
 from service.store import EphemerisUnavailable, Principal, ResultsNotReady, Store
 from service.store.tables import Scenario
 from service.time_grid import sample_times_iso, samples_between, tdb_offsets
+from workers.astro.time import tdb_iso
 
 router = APIRouter(prefix="/v1/scenarios/{scenario_id}", tags=["results"])
 
