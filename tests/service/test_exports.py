@@ -39,11 +39,11 @@ def test_the_schedule_counts_equal_the_summary_and_its_rows_tile_the_window(clie
     assert counts["los_loss_minutes"] == pytest.approx(summary["access"]["los_loss_minutes"])
     rows = sorted(table["intervals"] + table["outages"], key=lambda r: r["first_sample"])
     assert rows[0]["first_sample"] == 0 and rows[-1]["last_sample"] == 119
+    times = client.get(f"{base}/timeseries", params={"fields": "range_km"}).json()["time"]
     for before, after in itertools.pairwise(rows):
         assert after["first_sample"] == before["last_sample"] + 1
         assert after["start"] == before["end"]  # one instant ends a row and starts the next
         refined = _instant(after["start"])
-        times = client.get(f"{base}/timeseries", params={"fields": "range_km"}).json()["time"]
         assert (
             _instant(times[before["last_sample"]])
             <= refined

@@ -14,27 +14,24 @@ from fastapi.responses import FileResponse
 from starlette.background import BackgroundTask
 
 from service.api.deps import PrincipalDep, StoreDep
-from service.api.routes.results import CSV, JSON_OR_CSV, FormatQuery, ORJSONResponse, wants_csv
+from service.api.routes.results import (
+    CSV,
+    JSON_OR_CSV,
+    FormatQuery,
+    ORJSONResponse,
+    succeeded_scenario,
+    wants_csv,
+)
 from service.api.schemas import SchedulePublic
 from service.exports.bundle import ZipSink, bundle_files, czml_inputs
 from service.exports.sources import stored_outputs
 from service.exports.spk import write_spk
 from service.exports.tables import csv_text, schedule_rows, schedule_table
 from service.problems import ProblemError
-from service.status import ScenarioStatus
-from service.store import Principal, ResultsNotReady, Store
-from service.store.tables import Scenario
 
 router = APIRouter(prefix="/v1/scenarios/{scenario_id}", tags=["exports"])
 
 _NOT_READY = {409: {"description": "scenario not finished"}}
-
-
-def _succeeded(store: Store, scenario_id: str, principal: Principal) -> Scenario:
-    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != ScenarioStatus.SUCCEEDED:
-        raise ResultsNotReady(scenario_id, scenario.status)
-    return scenario
 
 
 def _file_response(name: str, media_type: str, write: Callable[[Path], None]) -> FileResponse:
@@ -73,7 +70,7 @@ def get_schedule(
     elevation and range at both ends, mean and minimum efficiency per panel) and per outage,
     edges refined between samples; ``counts`` equal the summary's handovers and LoS minutes.
     ``text/csv`` (one table, ``kind`` beam|outage) by ``Accept`` or ``format=csv``."""
-    scenario = _succeeded(store, scenario_id, principal)
+    scenario = succeeded_scenario(store, scenario_id, principal)
     stored = store.results.schedule(scenario_id)
     if stored is None:
         raise ProblemError(
@@ -103,7 +100,7 @@ def get_schedule(
 def get_spk(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> FileResponse:
     """The whole constellation as one SPICE SPK kernel (for GMAT, STK, FreeFlyer,
     Cosmographia; see docs/exports.md)."""
-    scenario = _succeeded(store, scenario_id, principal)
+    scenario = succeeded_scenario(store, scenario_id, principal)
     out = stored_outputs(store, scenario)
     comments = [f"LunarBeam {scenario.software_version}: scenario {scenario_id}"]
     numbers = list(range(1, out.satellites + 1))
@@ -129,7 +126,7 @@ def get_czml(
 ) -> Response:
     """A CZML scene for Cesium with the Moon as its globe: satellite paths, the rover, and
     the beam from the beaming satellite to the rover during each beaming interval."""
-    scenario = _succeeded(store, scenario_id, principal)
+    scenario = succeeded_scenario(store, scenario_id, principal)
     text = request.app.state.renderer("czml.scene", **czml_inputs(stored_outputs(store, scenario)))
     return Response(
         text,
@@ -154,7 +151,7 @@ def get_bundle(
     scenario_id: str, request: Request, store: StoreDep, principal: PrincipalDep
 ) -> FileResponse:
     """Everything the scenario produced in one zip archive, with a manifest."""
-    scenario = _succeeded(store, scenario_id, principal)
+    scenario = succeeded_scenario(store, scenario_id, principal)
     out = stored_outputs(
         store, scenario, render_scene=partial(request.app.state.renderer, "czml.scene")
     )

@@ -44,6 +44,14 @@ class ORJSONResponse(Response):
         return orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
+def succeeded_scenario(store: Store, scenario_id: str, principal: Principal) -> Scenario:
+    """The caller's scenario (404 for another key's), or 409 unless it succeeded."""
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
+    if scenario.status != ScenarioStatus.SUCCEEDED:
+        raise ResultsNotReady(scenario_id, scenario.status)
+    return scenario
+
+
 def _succeeded_window(
     store: Store,
     scenario_id: str,
@@ -52,9 +60,7 @@ def _succeeded_window(
     end: datetime | None,
 ) -> tuple[Scenario, int, int]:
     """The caller's succeeded scenario and the [first, stop) samples of the window."""
-    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != ScenarioStatus.SUCCEEDED:
-        raise ResultsNotReady(scenario_id, scenario.status)
+    scenario = succeeded_scenario(store, scenario_id, principal)
     spec = scenario.spec
     try:
         first, stop = samples_between(spec["epoch"], spec["step_s"], spec["samples"], start, end)
@@ -183,9 +189,7 @@ def get_ephemeris(
     stride: Annotated[int, Query(ge=1, le=1_000_000)] = 1,
 ) -> Response:
     """Satellite ``n`` (from 1): MOON_ICRF positions (km) and velocities (km/s) on the grid."""
-    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    if scenario.status != ScenarioStatus.SUCCEEDED:
-        raise ResultsNotReady(scenario_id, scenario.status)
+    scenario = succeeded_scenario(store, scenario_id, principal)
     keys = scenario.satellite_keys
     if not 1 <= n <= len(keys):
         raise ProblemError(
