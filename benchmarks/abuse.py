@@ -113,8 +113,9 @@ def _abuse(base: str, sid: str, report: list[str]) -> None:
 
 def _analysis_peak() -> str:
     from service.submission import resolve_body
+    from workers.analysis import analyse
     from workers.astro.propagation import Ephemeris
-    from workers.pipeline import analyse, grid_of, satellite_states
+    from workers.spec_adapters import grid_of, satellite_states
 
     spec = resolve_body(
         {

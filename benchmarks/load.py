@@ -204,7 +204,7 @@ def main() -> None:
                 served = client.get(f"/v1/scenarios/{sid}/summary").json()
                 _, local = run_scenario(resolve_body(body))
                 checked += 1
-                mismatched += served != local.summary
+                mismatched += served != local.summary.document()
             print(f"summaries checked against in-process runs: {checked}, mismatches: {mismatched}")
     finally:
         stop(server)

@@ -20,7 +20,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from service.presets import preset_spec
-from workers.pipeline import analyse, run_scenario
+from workers.analysis import analyse
+from workers.pipeline import run_scenario
 
 
 def main() -> None:
@@ -48,8 +49,8 @@ def main() -> None:
             stderr=subprocess.DEVNULL,
         )
         print(f"`lunarbeam run --preset paper-40-quad --json`: {time.perf_counter() - t0:.1f} s")
-    a = result.summary["access"]
-    print(f"(access rate {a['access_rate']:.4f}, handovers {result.summary['handovers']})")
+    a = result.summary.access
+    print(f"(access rate {a.access_rate:.4f}, handovers {result.summary.handovers})")
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from service.presets import preset_spec
 from workers.astro.propagation import propagate
-from workers.pipeline import force_model_of, grid_of, integrator_of, satellite_states
+from workers.spec_adapters import force_model_of, grid_of, integrator_of, satellite_states
 
 
 def run_case(degree: int, samples: int) -> dict:

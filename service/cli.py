@@ -55,7 +55,7 @@ def cmd_run(args: argparse.Namespace) -> None:
     if args.out:
         bundle_files(run_outputs(spec, eph, result), DirectorySink(Path(args.out)))
     if args.json:
-        sys.stdout.write(json.dumps(result.summary) + "\n")
+        sys.stdout.write(json.dumps(result.summary.document()) + "\n")
     else:
         from service.report import summary_text
 
@@ -65,6 +65,7 @@ def cmd_run(args: argparse.Namespace) -> None:
 def cmd_submit(args: argparse.Namespace) -> None:
     from service.client import Client, LunarBeamError, ScenarioFailed
     from service.report import summary_text
+    from service.summary import SummaryPublic
 
     body = {"preset": args.preset} if args.preset else json.loads(Path(args.file).read_text())
     with Client(args.server, args.api_key) as client:
@@ -81,7 +82,10 @@ def cmd_submit(args: argparse.Namespace) -> None:
             summary = client.summary(sid)
         except (LunarBeamError, ScenarioFailed) as exc:
             sys.exit(f"lunarbeam: {exc}")
-    sys.stdout.write(json.dumps(summary) + "\n" if args.json else summary_text(sid, summary))
+    if args.json:
+        sys.stdout.write(json.dumps(summary) + "\n")
+    else:
+        sys.stdout.write(summary_text(sid, SummaryPublic.model_validate(summary)))
 
 
 def cmd_design(args: argparse.Namespace) -> None:

@@ -3,12 +3,14 @@ API process checks a request against them; the render process draws (``service.p
 
 from __future__ import annotations
 
+from workers.mission import series
+
 __all__ = ["PLOTS", "PLOT_FIELDS"]
 
 PLOTS = ("power", "visibility", "access", "soc")
 PLOT_FIELDS = {
-    "power": ("tracking_harvested_power_w", "fixed_harvested_power_w"),
-    "visibility": ("selected_satellite",),
-    "access": ("visible_count",),
-    "soc": ("soc",),
+    "power": (series.harvested_power("tracking"), series.harvested_power("fixed")),
+    "visibility": (series.SELECTED_SATELLITE,),
+    "access": (series.VISIBLE_COUNT,),
+    "soc": (series.SOC,),
 }

@@ -21,6 +21,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from workers.mission import series as series_names
+
 __all__ = ["BUCKETS", "min_max_decimated", "render", "render_sweep"]
 
 _SIZE_IN, _DPI = (12.0, 6.0), 100
@@ -84,7 +86,7 @@ def _figure(title: str) -> tuple[Figure, Axes]:
 
 def _power(ax: Axes, time: np.ndarray, series: dict, transmit_power_w: float) -> None:
     for panel in ("tracking", "fixed"):
-        key = f"{panel}_harvested_power_w"
+        key = series_names.harvested_power(panel)
         if key in series:
             t, y = min_max_decimated(time, series[key])
             ax.plot(t, y, lw=0.8, color=_COLOURS[panel], label=f"{panel} array")
@@ -100,7 +102,7 @@ def _visibility(
     ax: Axes, time: np.ndarray, series: dict, windows: list[dict], satellites: int, first: int
 ) -> None:
     step = (time[1] - time[0]) if time.size > 1 else np.timedelta64(60, "s")
-    selected = series["selected_satellite"]
+    selected = series[series_names.SELECTED_SATELLITE]
     in_view = np.zeros((satellites + 1, time.size), dtype=bool)
     for w in windows:
         a, b = max(w["start_index"] - first, 0), min(w["end_index"] - first + 1, time.size)
@@ -145,11 +147,11 @@ def render(
     elif name == "visibility":
         _visibility(ax, time, series, windows, satellites, first)
     elif name == "access":
-        ax.step(*min_max_decimated(time, series["visible_count"]), where="post", lw=0.8)
+        ax.step(*min_max_decimated(time, series[series_names.VISIBLE_COUNT]), where="post", lw=0.8)
         ax.set_ylabel("satellites in view")
         ax.set_ylim(bottom=0)
     else:
-        ax.plot(*min_max_decimated(time, series["soc"]), lw=0.9)
+        ax.plot(*min_max_decimated(time, series[series_names.SOC]), lw=0.9)
         ax.set_ylabel("state of charge (fraction)")
         ax.set_ylim(0.0, 1.05)
     buf = io.BytesIO()

@@ -7,27 +7,28 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from service.presets import PRESETS, preset_spec
+from service.summary import SummaryPublic
 
 __all__ = ["reproduce", "summary_text"]
 
 
-def summary_text(name: str, summary: dict) -> str:
-    a = summary["access"]
+def summary_text(name: str, summary: SummaryPublic) -> str:
+    a = summary.access
     lines = [
-        f"scenario {name}: {summary['samples']} samples at {summary['step_s']} s",
-        f"  access rate {a['access_rate']:.4f} ({a['accessible_samples']} samples), "
-        f"LoS loss {a['los_loss_minutes']:.0f} min, longest outage "
-        f"{a['longest_outage_minutes']:.0f} min, handovers {summary['handovers']}",
+        f"scenario {name}: {summary.samples} samples at {summary.step_s} s",
+        f"  access rate {a.access_rate:.4f} ({a.accessible_samples} samples), "
+        f"LoS loss {a.los_loss_minutes:.0f} min, longest outage "
+        f"{a.longest_outage_minutes:.0f} min, handovers {summary.handovers}",
     ]
-    for panel, p in summary["panels"].items():
+    for panel, p in summary.panels.items():
         lines.append(
-            f"  {panel:8s} mean {p['mean_harvested_power_w']:.2f} W, efficiency "
-            f"{p['mean_efficiency']:.4f} (linked min {p['min_efficiency_linked']:.4f}"
-            f", max {p['max_efficiency_linked']:.4f}), {p['energy_wh'] / 1000:.1f} kWh"
+            f"  {panel:8s} mean {p.mean_harvested_power_w:.2f} W, efficiency "
+            f"{p.mean_efficiency:.4f} (linked min {p.min_efficiency_linked:.4f}"
+            f", max {p.max_efficiency_linked:.4f}), {p.energy_wh / 1000:.1f} kWh"
         )
-    if "battery" in summary:
-        b = summary["battery"]
-        lines.append(f"  battery min SOC {b['min_soc']:.3f}, {b['minutes_at_empty']:.0f} min empty")
+    if summary.battery is not None:
+        b = summary.battery
+        lines.append(f"  battery min SOC {b.min_soc:.3f}, {b.minutes_at_empty:.0f} min empty")
     return "\n".join(lines) + "\n"
 
 
@@ -43,7 +44,7 @@ def reproduce(
     from workers.pipeline import run_scenario
 
     cache: dict = {}
-    summaries: dict[str, dict] = {}
+    summaries: dict[str, SummaryPublic] = {}
     for name in PRESETS:
         spec = preset_spec(name)
         if samples is not None:
@@ -56,12 +57,12 @@ def reproduce(
     return path
 
 
-def _markdown(s: dict[str, dict]) -> str:
+def _markdown(s: dict[str, SummaryPublic]) -> str:
     first = next(iter(s.values()))
     rows = [
         "# LunarBeam reproduction of the multi-orbiter lunar beaming study\n",
-        f"Generated {datetime.now(UTC):%Y-%m-%dT%H:%MZ}; {first['samples']} samples at "
-        f"{first['step_s']:.0f} s from 2025-01-01T00:00Z; GRGM1200A 100×100, Earth, Sun, "
+        f"Generated {datetime.now(UTC):%Y-%m-%dT%H:%MZ}; {first.samples} samples at "
+        f"{first.step_s:.0f} s from 2025-01-01T00:00Z; GRGM1200A 100×100, Earth, Sun, "
         "SRP. Every figure below was computed by this run.\n",
         "## Access\n",
         "| satellites | planes | accessible samples | access rate | "
@@ -70,10 +71,10 @@ def _markdown(s: dict[str, dict]) -> str:
     ]
     for k in (30, 40):
         for planes in ("single", "double", "triple", "quad"):
-            a = s[f"paper-{k}-{planes}"]["access"]
+            a = s[f"paper-{k}-{planes}"].access
             rows.append(
-                f"| {k} | {planes} | {a['accessible_samples']} | {a['access_rate']:.4f}"
-                f" | {a['los_loss_minutes']:.0f} | {a['longest_outage_minutes']:.0f} |"
+                f"| {k} | {planes} | {a.accessible_samples} | {a.access_rate:.4f}"
+                f" | {a.los_loss_minutes:.0f} | {a.longest_outage_minutes:.0f} |"
             )
     rows += [
         "",
@@ -83,11 +84,11 @@ def _markdown(s: dict[str, dict]) -> str:
         "|---|---|---|---|---|---|---|---|",
     ]
     for name in ("paper-single-sat", "paper-30-quad", "paper-40-quad"):
-        for panel, p in s[name]["panels"].items():
+        for panel, p in s[name].panels.items():
             rows.append(
-                f"| {name} | {panel} | {p['mean_harvested_power_w']:.2f} | "
-                f"{p['mean_efficiency']:.4f} | {p['min_efficiency_linked']:.4f} | "
-                f"{p['max_efficiency_linked']:.4f} | "
-                f"{s[name]['access']['los_loss_minutes']:.0f} | {s[name]['handovers']} |"
+                f"| {name} | {panel} | {p.mean_harvested_power_w:.2f} | "
+                f"{p.mean_efficiency:.4f} | {p.min_efficiency_linked:.4f} | "
+                f"{p.max_efficiency_linked:.4f} | "
+                f"{s[name].access.los_loss_minutes:.0f} | {s[name].handovers} |"
             )
     return "\n".join(rows) + "\n"

@@ -2,7 +2,7 @@
 
 Pydantic v2 models. Every field carries its unit in its name, a default where the study gives
 one, and bounds; unknown fields are refused, so a typo never passes silently. Angles are in
-degrees here (API fields) and converted to radians once, in ``workers.pipeline``.
+degrees here (API fields) and converted to radians once, in ``workers.spec_adapters``.
 """
 
 from __future__ import annotations

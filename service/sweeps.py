@@ -26,6 +26,7 @@ from service.submission import (
     quota_problems,
     resolve_body,
 )
+from service.summary import SummaryPublic
 
 __all__ = [
     "MAX_POINTS",
@@ -182,17 +183,18 @@ def submit_points(
     return sweep
 
 
-def metrics_row(summary: dict | None) -> dict[str, float | int | None]:
+def metrics_row(summary: SummaryPublic | None) -> dict[str, float | int | None]:
     """The point's summary flattened: access figures, handovers, per-panel power metrics."""
     if summary is None:
         return {}
     row: dict[str, float | int | None] = {
-        "access_rate": summary["access"]["access_rate"],
-        "los_loss_minutes": summary["access"]["los_loss_minutes"],
-        "longest_outage_minutes": summary["access"]["longest_outage_minutes"],
-        "handovers": summary["handovers"],
+        "access_rate": summary.access.access_rate,
+        "los_loss_minutes": summary.access.los_loss_minutes,
+        "longest_outage_minutes": summary.access.longest_outage_minutes,
+        "handovers": summary.handovers,
     }
-    for panel, values in summary["panels"].items():
-        for key in ("mean_harvested_power_w", "mean_efficiency", "energy_wh"):
-            row[f"{panel}.{key}"] = values[key]
+    for panel, values in summary.panels.items():
+        row[f"{panel}.mean_harvested_power_w"] = values.mean_harvested_power_w
+        row[f"{panel}.mean_efficiency"] = values.mean_efficiency
+        row[f"{panel}.energy_wh"] = values.energy_wh
     return row

@@ -37,9 +37,12 @@ from sqlalchemy.exc import OperationalError
 from service.settings import Settings, get_settings
 from service.spec import ScenarioSpec
 from service.store import Store, StoredEphemeris
+from workers.analysis import analyse
 from workers.astro.propagation import Ephemeris, PropagationCancelled
-from workers.pipeline import analyse, ephemeris_from_rows, grid_of, propagate_batch, records_of
+from workers.pipeline import propagate_batch
+from workers.records import ephemeris_from_rows, records_of
 from workers.satellites import SOFTWARE_VERSION
+from workers.spec_adapters import grid_of
 from workers.task_protocol import EVENT_TOPIC, cancel_event_name
 
 __all__ = ["analyse_task", "bind_settings", "propagate_task"]

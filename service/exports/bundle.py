@@ -35,6 +35,7 @@ from service.exports.tables import (
     series_csv,
 )
 from service.oem import write_oem
+from service.summary import SummaryPublic
 from service.time_grid import utc_epoch
 from workers.astro.constants import GM_MOON_DE440_KM3_S2
 
@@ -57,7 +58,7 @@ class ScenarioOutputs:
 
     label: str
     spec: dict[str, Any]
-    summary: dict[str, Any]
+    summary: SummaryPublic
     fields: list[str]
     windows: list[dict]
     schedule: dict | None
@@ -150,7 +151,7 @@ def _members(
     spec = out.spec
     panels = list(spec.get("panels", []))
     yield "spec.json", [_json_bytes(spec)]
-    yield "summary.json", [_json_bytes(out.summary)]
+    yield "summary.json", [_json_bytes(out.summary.document())]
     yield (
         "timeseries.csv",
         (text.encode() for text in series_csv(spec, out.fields, out.read_series)),

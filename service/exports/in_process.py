@@ -7,9 +7,9 @@ import numpy as np
 from service.exports.bundle import ScenarioOutputs
 from service.exports.czml import scene
 from service.spec import ScenarioSpec
+from workers.analysis import AnalysisResult
 from workers.astro.data import data_manifest
 from workers.astro.propagation import Ephemeris
-from workers.pipeline import AnalysisResult
 from workers.satellites import SOFTWARE_VERSION
 
 __all__ = ["run_outputs"]

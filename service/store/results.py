@@ -25,6 +25,7 @@ from service.store.database import Database
 from service.store.engine import now_utc
 from service.store.errors import ResultsNotReady, ScenarioNotFound
 from service.store.tables import EphemerisEntry, Result, Scenario, SeriesChunk
+from service.summary import SummaryPublic
 
 __all__ = ["ResultStore", "StoredEphemeris"]
 
@@ -122,7 +123,7 @@ class ResultStore:
     def put_results(
         self,
         scenario_id: str,
-        summary: dict,
+        summary: SummaryPublic,
         series: dict[str, np.ndarray],
         windows: list[dict],
         schedule: dict,
@@ -143,7 +144,7 @@ class ResultStore:
         self,
         s: Session,
         scenario: Scenario,
-        summary: dict,
+        summary: SummaryPublic,
         series: dict[str, np.ndarray],
         windows: list[dict],
         schedule: dict,
@@ -168,7 +169,7 @@ class ResultStore:
         s.add(
             Result(
                 scenario_id=scenario_id,
-                summary=summary,
+                summary=summary.document(),
                 windows=windows,
                 schedule=schedule,
                 fields=list(series),
@@ -187,13 +188,14 @@ class ResultStore:
         if status != ScenarioStatus.SUCCEEDED:
             raise ResultsNotReady(scenario_id, status)
 
-    def summary(self, scenario_id: str) -> tuple[dict, list[str]]:
+    def summary(self, scenario_id: str) -> tuple[SummaryPublic, list[str]]:
+        """The stored summary and the names of the stored series fields."""
         with self.db.read() as s:
             self._check_succeeded(s, scenario_id)
             row = s.execute(
                 select(Result.summary, Result.fields).where(Result.scenario_id == scenario_id)
             ).one()
-            return row.summary, row.fields
+            return SummaryPublic.model_validate(row.summary), row.fields
 
     def schedule(self, scenario_id: str) -> dict | None:
         """The beaming schedule (None for a result stored before schedules were kept)."""

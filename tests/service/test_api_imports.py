@@ -7,7 +7,7 @@ def test_the_api_and_dispatcher_process_does_not_import_the_numerical_kernels():
     code = (
         "import sys, service.api.main, service.submission, service.engine; "
         "loaded = [m for m in ('numba', 'scipy', 'jplephem', 'workers.astro.forces', "
-        "'workers.tasks', 'workers.pipeline') "
+        "'workers.tasks', 'workers.pipeline', 'workers.analysis') "
         "if m in sys.modules]; print(loaded); sys.exit(1 if loaded else 0)"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

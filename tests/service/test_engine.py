@@ -31,8 +31,9 @@ def test_engine_runs_scenario_and_summary_equals_in_process_run(client, settings
     assert status["status"] == "succeeded" and status["progress"] == 1.0
     summary = client.get(f"/v1/scenarios/{sid}/summary").json()
     _, local = run_scenario(resolve_body(body))
-    assert summary["access"] == local.summary["access"]
-    for panel, values in local.summary["panels"].items():
+    expected = local.summary.document()
+    assert summary["access"] == expected["access"]
+    for panel, values in expected["panels"].items():
         for key, value in values.items():
             assert summary["panels"][panel][key] == pytest.approx(value, rel=1e-12)
 
@@ -189,7 +190,9 @@ def test_failure_while_writing_results_leaves_nothing_partial(client, settings, 
         assert s.get(Result, sid) is None
     assert client.get(f"/v1/scenarios/{sid}/summary").status_code == 409
     run_until_idle(settings)
-    assert client.get(f"/v1/scenarios/{sid}/summary").json()["access"] == local.summary["access"]
+    assert client.get(f"/v1/scenarios/{sid}/summary").json()["access"] == (
+        local.summary.access.model_dump()
+    )
 
 
 def test_the_analysis_run_twice_at_once_leaves_one_result(client, settings, store):

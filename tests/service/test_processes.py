@@ -63,7 +63,7 @@ def _status(url: str, sid: str) -> str:
 def _served_summary(url: str, sid: str) -> dict:
     store = Store(Settings(database_url=url))
     try:
-        return store.results.summary(sid)[0]
+        return store.results.summary(sid)[0].document()
     finally:
         store.close()
 

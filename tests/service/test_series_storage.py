@@ -6,6 +6,7 @@ import numpy as np
 
 from service.store import Store
 from service.submission import resolve_body, submit
+from service.summary import AccessPublic, SummaryPublic
 from tests.service.conftest import small_scenario
 
 
@@ -16,7 +17,19 @@ def test_series_written_with_one_chunk_size_read_back_with_another(settings):
         "range_km": np.linspace(100.0, 300.0, 200),
         "selected_satellite": (np.arange(200) % 5).astype(np.int32),
     }
-    assert writer.results.put_results(scenario.id, {"samples": 200}, series, [], {})
+    summary = SummaryPublic(
+        samples=200,
+        step_s=60.0,
+        access=AccessPublic(
+            accessible_samples=0,
+            access_rate=0.0,
+            los_loss_minutes=200.0,
+            longest_outage_minutes=200.0,
+        ),
+        handovers=0,
+        panels={},
+    )
+    assert writer.results.put_results(scenario.id, summary, series, [], {})
     writer.close()
     reader = Store(settings.model_copy(update={"series_chunk_samples": 100}))
     try:

@@ -13,9 +13,10 @@ from hypothesis import strategies as st
 from service.api.main import create_app
 from service.settings import Settings
 from service.spec import ScenarioSpec
+from workers.analysis import analyse
 from workers.astro.elements import kepler_propagate
 from workers.astro.propagation import Ephemeris, propagate
-from workers.pipeline import analyse, force_model_of, grid_of, satellite_states
+from workers.spec_adapters import force_model_of, grid_of, satellite_states
 
 finite = {"allow_nan": False, "allow_infinity": False}
 
@@ -102,7 +103,7 @@ def test_random_valid_specs_never_produce_nan_or_inf(body):
     )
     v = np.zeros_like(r)
     result = analyse(spec, Ephemeris(grid.t_tdb_s, r, v, np.full(len(states), -1)))
-    assert _all_finite(result.series) and _all_finite(result.summary)
+    assert _all_finite(result.series) and _all_finite(result.summary.document())
     assert _all_finite(result.windows)
 
 

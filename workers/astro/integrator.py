@@ -24,7 +24,11 @@ from fractions import Fraction
 import numpy as np
 from numba import njit
 
-from workers.astro.forces.model import accelerations_kernel, gravity_kernel
+from workers.astro.forces.model import (
+    CompiledForceModel,
+    accelerations_kernel,
+    gravity_kernel,
+)
 
 __all__ = ["adams_coefficients", "integrate_chunk", "start_history"]
 
@@ -54,7 +58,7 @@ def adams_coefficients(k: int) -> tuple[np.ndarray, np.ndarray]:
 
 @njit(cache=True, nogil=True)
 def _rk4_step(
-    t: float, h: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray, fm: tuple
+    t: float, h: float, r: np.ndarray, v: np.ndarray, alive: np.ndarray, fm: CompiledForceModel
 ) -> None:
     n = r.shape[0]
     a1 = np.empty((n, 3))
@@ -109,7 +113,7 @@ def start_history(
     alive: np.ndarray,
     impact_t: np.ndarray,
     impact_radius_km: float,
-    fm: tuple,
+    fm: CompiledForceModel,
     hist_v: np.ndarray,
     hist_a: np.ndarray,
     states_r: np.ndarray,
@@ -150,7 +154,7 @@ def integrate_chunk(
     alive: np.ndarray,
     impact_t: np.ndarray,
     impact_radius_km: float,
-    fm: tuple,
+    fm: CompiledForceModel,
     out_r: np.ndarray,
     out_v: np.ndarray,
     corrector_degree: int,

@@ -9,7 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["argument_of_latitude_rad", "mean_rate_rad_s", "phase_deviation_deg"]
+__all__ = [
+    "argument_of_latitude_rad",
+    "mean_rate_of_u_rad_s",
+    "mean_rate_rad_s",
+    "phase_deviation_deg",
+]
 
 
 def argument_of_latitude_rad(r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray:
@@ -27,7 +32,12 @@ def argument_of_latitude_rad(r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray
 
 def mean_rate_rad_s(t_s: np.ndarray, r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray:
     """Least-squares slope of the unwrapped u(t) for (K, N, 3) states: (K,) rad/s."""
-    u = np.unwrap(argument_of_latitude_rad(r_km, v_km_s), axis=-1)
+    return mean_rate_of_u_rad_s(t_s, argument_of_latitude_rad(r_km, v_km_s))
+
+
+def mean_rate_of_u_rad_s(t_s: np.ndarray, u_rad: np.ndarray) -> np.ndarray:
+    """Least-squares slope of (K, N) arguments of latitude (wrapped) over ``t_s``: (K,) rad/s."""
+    u = np.unwrap(u_rad, axis=-1)
     t = t_s - t_s.mean()
     return (u - u.mean(axis=-1, keepdims=True)) @ t / (t @ t)
 

@@ -79,7 +79,7 @@ def get_summary(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> S
     """The summary metrics (docs/metrics.md): access, handovers, per-panel power and efficiency."""
     store.scenarios.get(scenario_id, principal.owner_filter)
     summary, _ = store.results.summary(scenario_id)
-    return SummaryPublic.model_validate(summary)
+    return summary
 
 
 FormatQuery = Annotated[Literal["json", "csv"] | None, Query(description="or Accept: text/csv")]

@@ -10,6 +10,8 @@ from fastapi.responses import HTMLResponse
 
 from service.api.deps import PrincipalDep, StoreDep
 from service.store import ResultsNotReady
+from service.summary import SummaryPublic
+from workers.mission import series
 
 router = APIRouter(tags=["results page"], include_in_schema=False)
 
@@ -60,20 +62,20 @@ def index(store: StoreDep, principal: PrincipalDep) -> HTMLResponse:
     )
 
 
-def _summary_table(summary: dict) -> str:
-    a = summary["access"]
+def _summary_table(summary: SummaryPublic) -> str:
+    a = summary.access
     head = (
         f"<table id=access><tr><th>samples</th><th>access rate</th><th>LoS loss (min)</th>"
-        f"<th>longest outage (min)</th><th>handovers</th></tr><tr><td>{summary['samples']}"
-        f"</td><td>{a['access_rate']:.4f}</td><td>{a['los_loss_minutes']:.0f}</td>"
-        f"<td>{a['longest_outage_minutes']:.0f}</td><td>{summary['handovers']}</td></tr>"
+        f"<th>longest outage (min)</th><th>handovers</th></tr><tr><td>{summary.samples}"
+        f"</td><td>{a.access_rate:.4f}</td><td>{a.los_loss_minutes:.0f}</td>"
+        f"<td>{a.longest_outage_minutes:.0f}</td><td>{summary.handovers}</td></tr>"
         "</table>"
     )
     rows = "".join(
-        f"<tr><td>{panel}</td><td>{p['mean_harvested_power_w']:.2f}</td>"
-        f"<td>{p['mean_efficiency']:.4f}</td><td>{p['min_efficiency_linked']:.4f}</td>"
-        f"<td>{p['max_efficiency_linked']:.4f}</td><td>{p['energy_wh'] / 1000:.1f}</td></tr>"
-        for panel, p in summary["panels"].items()
+        f"<tr><td>{panel}</td><td>{p.mean_harvested_power_w:.2f}</td>"
+        f"<td>{p.mean_efficiency:.4f}</td><td>{p.min_efficiency_linked:.4f}</td>"
+        f"<td>{p.max_efficiency_linked:.4f}</td><td>{p.energy_wh / 1000:.1f}</td></tr>"
+        for panel, p in summary.panels.items()
     )
     return head + (
         "<table id=summary><tr><th>panel</th><th>mean power (W)</th><th>mean "
@@ -99,7 +101,7 @@ def scenario_page(scenario_id: str, store: StoreDep, principal: PrincipalDep) ->
             s.name,
             head + "<p>Results appear here when the scenario has succeeded; reload the page.</p>",
         )
-    plots = ["power", "visibility", "access"] + (["soc"] if "soc" in fields else [])
+    plots = ["power", "visibility", "access"] + (["soc"] if series.SOC in fields else [])
     images = "".join(f"<h2>{p}</h2><img alt='{p} plot' src='{api}/plots/{p}.png'>" for p in plots)
     links = (
         f"<p>Downloads: <a href='{api}/summary'>summary (JSON)</a> · "

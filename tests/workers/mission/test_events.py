@@ -83,9 +83,7 @@ def test_handovers_between_60_s_samples_match_a_1_s_run_to_0_1_s(coarse_and_fine
 def test_schedule_counts_equal_the_summary(coarse_and_fine):
     for result in coarse_and_fine:
         counts = result.schedule["counts"]
-        assert counts["handovers"] == result.summary["handovers"]
-        assert counts["los_loss_minutes"] == pytest.approx(
-            result.summary["access"]["los_loss_minutes"]
-        )
+        assert counts["handovers"] == result.summary.handovers
+        assert counts["los_loss_minutes"] == pytest.approx(result.summary.access.los_loss_minutes)
         samples = sum(r["samples"] for r in result.schedule["intervals"])
-        assert samples == result.summary["access"]["accessible_samples"]
+        assert samples == result.summary.access.accessible_samples

@@ -9,6 +9,7 @@ interpolated from the ephemeris table, then rotated back.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -26,7 +27,13 @@ from workers.astro.forces.third_body import third_body_kernel
 from workers.astro.frames import pa_matrix_kernel
 from workers.astro.gravity_field import load_field
 
-__all__ = ["ForceModel", "SpacecraftSurface", "accelerations_km_s2", "compile_force_model"]
+__all__ = [
+    "CompiledForceModel",
+    "ForceModel",
+    "SpacecraftSurface",
+    "accelerations_km_s2",
+    "compile_force_model",
+]
 
 THIRD_BODIES = ("earth", "sun")
 _BATCH_MIN = 4  # below this many satellites the scalar harmonics kernel is faster
@@ -68,9 +75,29 @@ class ForceModel:
             raise ValueError("spacecraft cr and area_m2 must be ≥ 0 and mass_kg > 0")
 
 
-def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
-    """The plain-array tuple the compiled kernels take: (GM, R, degree, rec, coef, table t0,
-    table step, Earth, Sun, lunar angles, term flags, Cr·A/m)."""
+class CompiledForceModel(NamedTuple):
+    """The plain arrays and numbers the compiled kernels take (a tuple to numba, read by
+    name): the field's GM (km³/s²), reference radius (km), degree, recursion coefficients
+    and normalised coefficients (``HarmonicsModel``); the ephemeris table's first epoch (TDB
+    s), step (s), Earth and Sun positions and lunar libration angles (``EphemerisTable``);
+    the term switches [Earth, Sun, SRP, albedo] as 0/1; the spacecraft's Cr·A/m (m²/kg)."""
+
+    gm_km3_s2: float
+    ref_radius_km: float
+    degree: int
+    rec: np.ndarray
+    coef: np.ndarray
+    table_t0_tdb_s: float
+    table_step_s: float
+    earth: np.ndarray
+    sun: np.ndarray
+    pa_angles: np.ndarray
+    flags: np.ndarray
+    cr_area_over_mass_m2_kg: float
+
+
+def compile_force_model(model: ForceModel, table: EphemerisTable) -> CompiledForceModel:
+    """The kernels' view of ``model`` with the ephemeris ``table`` it is evaluated on."""
     harm = HarmonicsModel.from_field(load_field(model.gravity_field, model.degree, model.order))
     flags = np.array(
         [
@@ -81,7 +108,7 @@ def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
         ],
         dtype=np.int64,
     )
-    return (
+    return CompiledForceModel(
         harm.gm_km3_s2,
         harm.ref_radius_km,
         harm.degree,
@@ -98,9 +125,9 @@ def compile_force_model(model: ForceModel, table: EphemerisTable) -> tuple:
 
 
 @njit(cache=True, nogil=True)
-def _pa_from_icrf(t: float, fm: tuple) -> np.ndarray:
+def _pa_from_icrf(t: float, fm: CompiledForceModel) -> np.ndarray:
     ang = np.empty(3)
-    hermite_eval(fm[5], fm[6], fm[9], t, ang)
+    hermite_eval(fm.table_t0_tdb_s, fm.table_step_s, fm.pa_angles, t, ang)
     m = np.empty((3, 3))
     pa_matrix_kernel(ang[0], ang[1], ang[2], m)
     return m
@@ -108,10 +135,15 @@ def _pa_from_icrf(t: float, fm: tuple) -> np.ndarray:
 
 @njit(cache=True, nogil=True)
 def _gravity(
-    m: np.ndarray, r: np.ndarray, alive: np.ndarray, fm: tuple, degree: int, out: np.ndarray
+    m: np.ndarray,
+    r: np.ndarray,
+    alive: np.ndarray,
+    fm: CompiledForceModel,
+    degree: int,
+    out: np.ndarray,
 ) -> None:
     """Point mass + harmonics to ``degree`` (km/s², MOON_ICRF); zero for dead satellites."""
-    gm, ref_r, rec, coef = fm[0], fm[1], fm[3], fm[4]
+    gm, ref_r, rec, coef = fm.gm_km3_s2, fm.ref_radius_km, fm.rec, fm.coef
     n = r.shape[0]
     r_pa = np.empty((n, 3))
     a_pa = np.empty((n, 3))
@@ -137,23 +169,23 @@ def _gravity(
 
 @njit(cache=True, nogil=True)
 def gravity_kernel(
-    t: float, r: np.ndarray, alive: np.ndarray, fm: tuple, degree: int, out: np.ndarray
+    t: float, r: np.ndarray, alive: np.ndarray, fm: CompiledForceModel, degree: int, out: np.ndarray
 ) -> None:
     """Lunar gravity alone, truncated at ``degree`` ≤ the model's (km/s², MOON_ICRF)."""
-    _gravity(_pa_from_icrf(t, fm), r, alive, fm, min(degree, fm[2]), out)
+    _gravity(_pa_from_icrf(t, fm), r, alive, fm, min(degree, fm.degree), out)
 
 
 @njit(cache=True, nogil=True)
 def accelerations_kernel(
-    t: float, r: np.ndarray, alive: np.ndarray, fm: tuple, out: np.ndarray
+    t: float, r: np.ndarray, alive: np.ndarray, fm: CompiledForceModel, out: np.ndarray
 ) -> None:
     """Total acceleration (km/s², MOON_ICRF) at TDB ``t`` for (n, 3) positions ``r``."""
-    t0, step, earth_tab, sun_tab, flags, cram = fm[5], fm[6], fm[7], fm[8], fm[10], fm[11]
+    flags, cram = fm.flags, fm.cr_area_over_mass_m2_kg
     r_earth = np.empty(3)
     r_sun = np.empty(3)
-    hermite_eval(t0, step, earth_tab, t, r_earth)
-    hermite_eval(t0, step, sun_tab, t, r_sun)
-    _gravity(_pa_from_icrf(t, fm), r, alive, fm, fm[2], out)
+    hermite_eval(fm.table_t0_tdb_s, fm.table_step_s, fm.earth, t, r_earth)
+    hermite_eval(fm.table_t0_tdb_s, fm.table_step_s, fm.sun, t, r_sun)
+    _gravity(_pa_from_icrf(t, fm), r, alive, fm, fm.degree, out)
     for k in range(r.shape[0]):
         if not alive[k]:
             continue
@@ -169,7 +201,9 @@ def accelerations_kernel(
             albedo_kernel(rk, r_sun, cram, ok)
 
 
-def accelerations_km_s2(t_tdb_s: float, r_icrf_km: np.ndarray, compiled: tuple) -> np.ndarray:
+def accelerations_km_s2(
+    t_tdb_s: float, r_icrf_km: np.ndarray, compiled: CompiledForceModel
+) -> np.ndarray:
     """Total acceleration (km/s², MOON_ICRF) of (n, 3) positions at one instant."""
     r = np.ascontiguousarray(np.atleast_2d(r_icrf_km), dtype=np.float64)
     out = np.empty_like(r)

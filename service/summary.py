@@ -1,0 +1,115 @@
+"""The summary of a run, as built by the analysis, stored, served and read everywhere.
+
+One set of models: ``workers.analysis.analyse`` builds a :class:`SummaryPublic`, the store
+keeps its :meth:`SummaryPublic.document` (JSON, absent parts left out) and gives it back as a
+model, and the API schema, the report, the page and the sweep and design tables read it by
+attribute. The definitions, units and the samples each figure averages over are in
+docs/metrics.md. (The ``…Public`` names are the published OpenAPI component names.)
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+__all__ = [
+    "AccessPublic",
+    "BatteryPublic",
+    "FormationPublic",
+    "InitialisationPublic",
+    "PanelPublic",
+    "StationKeepingPublic",
+    "SummaryPublic",
+]
+
+
+class AccessPublic(BaseModel):
+    accessible_samples: int
+    access_rate: float = Field(description="fraction 0…1 of samples with a satellite linked")
+    los_loss_minutes: float
+    longest_outage_minutes: float
+
+
+class PanelPublic(BaseModel):
+    mean_harvested_power_w: float
+    mean_efficiency: float = Field(description="fraction 0…1; unlinked samples count as 0")
+    min_efficiency_linked: float
+    max_efficiency_linked: float
+    energy_wh: float
+
+
+class BatteryPublic(BaseModel):
+    panel: str
+    min_soc: float
+    minutes_at_empty: float
+
+
+class StationKeepingPublic(BaseModel):
+    phase_tolerance_deg: float
+    min_altitude_km: float
+    delta_v_m_s: list[float | None] = Field(description="per satellite (null: impacted)")
+    max_delta_v_m_s: float
+
+
+class FormationPublic(BaseModel):
+    station_keeping: StationKeepingPublic
+    max_phase_deviation_deg: float = Field(
+        description="largest departure of a neighbour spacing from the nominal spacing, any plane"
+    )
+    max_phase_deviation_deg_by_plane: dict[str, float]
+    min_altitude_km: float
+    max_altitude_km: float
+
+
+class InitialisationPublic(BaseModel):
+    mode: Literal["osculating", "mean_rate"]
+    adjustments_m: list[float] | None = None
+    max_abs_adjustment_m: float | None = None
+    max_rate_mismatch_rad_s: float | None = None
+
+
+class SummaryPublic(BaseModel):
+    """The summary metrics of docs/metrics.md (fractions, not percent)."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "samples": 39360,
+                    "step_s": 60.0,
+                    "access": {
+                        "accessible_samples": 39360,
+                        "access_rate": 1.0,
+                        "los_loss_minutes": 0.0,
+                        "longest_outage_minutes": 0.0,
+                    },
+                    "handovers": 13000,
+                    "panels": {
+                        "tracking": {
+                            "mean_harvested_power_w": 349.0,
+                            "mean_efficiency": 0.349,
+                            "min_efficiency_linked": 0.33,
+                            "max_efficiency_linked": 0.3514,
+                            "energy_wh": 228000.0,
+                        }
+                    },
+                }
+            ]
+        }
+    )
+
+    samples: int
+    step_s: float
+    access: AccessPublic
+    handovers: int
+    panels: dict[str, PanelPublic]
+    battery: BatteryPublic | None = None
+    impacted_satellites: list[int] = Field(default_factory=list)
+    initialisation: InitialisationPublic | None = None
+    formation: FormationPublic | None = None
+
+    def document(self) -> dict[str, Any]:
+        """The stored and exported JSON form: absent parts (no battery, no formation for an
+        uploaded ephemeris, an osculating deployment's adjustments) are left out."""
+        return self.model_dump(mode="json", exclude_none=True)

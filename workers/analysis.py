@@ -1,0 +1,300 @@
+"""``analyse``: a propagated scenario → summary, time series, windows and beaming schedule.
+
+The steps, each a function below: the site's geometry (visibility against the elevation and
+terrain masks), the selection of the beaming satellite, the link on each panel, the battery,
+the formation and station keeping, and the events refined between samples (windows and the
+schedule). Numpy only, no I/O; the summary is the typed :class:`service.summary.SummaryPublic`,
+the series columns are named in :mod:`workers.mission.series`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from service.spec import ScenarioSpec
+from service.summary import (
+    AccessPublic,
+    BatteryPublic,
+    FormationPublic,
+    InitialisationPublic,
+    PanelPublic,
+    StationKeepingPublic,
+    SummaryPublic,
+)
+from workers.astro.constants import R_MOON_MEAN_KM
+from workers.astro.propagation import Ephemeris
+from workers.astro.site import Site
+from workers.mission import access, events, link, metrics, selection, series, station_keeping
+from workers.mission.energy import BatteryModel, simulate
+from workers.mission.formation import (
+    argument_of_latitude_rad,
+    mean_rate_of_u_rad_s,
+    phase_deviation_deg,
+)
+from workers.mission.schedule import schedule
+from workers.satellites import element_set
+from workers.spec_adapters import field_gm_km3_s2, link_parameters, panel_model
+
+__all__ = ["AnalysisResult", "analyse"]
+
+Score = Callable[[np.ndarray, np.ndarray], np.ndarray]
+Horizon = tuple[np.ndarray, np.ndarray] | None
+
+
+@dataclass
+class AnalysisResult:
+    """Summary (docs/metrics.md), time series columns, visibility windows and the beaming
+    schedule (``workers.mission.schedule``) of one run."""
+
+    summary: SummaryPublic
+    series: dict[str, np.ndarray]
+    windows: list[dict[str, Any]] = field(default_factory=list)
+    schedule: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class _Beaming:
+    """The chosen satellite per sample (1-based, 0 = none) and its geometry (0 when none)."""
+
+    chosen: np.ndarray
+    range_km: np.ndarray
+    incidence_rad: np.ndarray
+    elevation_rad: np.ndarray
+
+    @property
+    def linked(self) -> np.ndarray:
+        return self.chosen > 0
+
+
+def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
+    """Access, selection, link and metrics for a propagated scenario (numpy, no I/O)."""
+    surface, horizon = _site(spec)
+    geo = access.geometry(
+        eph.r_km,
+        eph.valid,
+        surface.in_icrf(eph.t_tdb_s),
+        np.deg2rad(spec.site.elevation_mask_deg),
+        horizon,
+    )
+    params = link_parameters(spec)
+    score_of = _selection_score(spec, params)
+    beam = _beaming(spec, geo, score_of)
+    columns: dict[str, np.ndarray] = {
+        series.SELECTED_SATELLITE: beam.chosen.astype(np.int32),
+        series.RANGE_KM: beam.range_km,
+        series.INCIDENCE_DEG: np.rad2deg(beam.incidence_rad),
+        series.ELEVATION_DEG: np.rad2deg(beam.elevation_rad),
+        series.VISIBLE_COUNT: geo.visible.sum(axis=0).astype(np.int32),
+    }
+    panels = _panels(spec, params, beam, columns)
+    battery = _battery(spec, columns)
+    formation = None
+    if spec.satellites.oem is None:
+        formation, columns[series.PHASE_DEVIATION_DEG] = _formation(spec, eph)
+    summary = SummaryPublic(
+        samples=int(spec.samples),
+        step_s=spec.step_s,
+        access=AccessPublic(**metrics.access_summary(beam.linked, spec.step_s)),
+        handovers=selection.count_handovers(beam.chosen),
+        panels=panels,
+        battery=battery,
+        impacted_satellites=[int(k + 1) for k in np.flatnonzero(eph.impact_index >= 0)],
+        initialisation=_initialisation(spec, eph),
+        formation=formation,
+    )
+    event_geometry = events.EventGeometry(
+        eph.t_tdb_s,
+        eph.r_km,
+        eph.v_km_s,
+        surface,
+        np.deg2rad(spec.site.elevation_mask_deg),
+        horizon,
+    )
+    windows = _windows(spec, event_geometry, geo, eph.valid)
+    boundary = events.refine_boundaries(
+        event_geometry, beam.chosen, geo.visible, eph.valid, score_of
+    )
+    efficiency = {p: columns[series.efficiency(p)] for p in spec.panels}
+    plan = schedule(beam.chosen, boundary, event_geometry, spec.step_s, efficiency)
+    _refuse_non_finite(columns)
+    return AnalysisResult(summary, columns, windows, plan)
+
+
+def _site(spec: ScenarioSpec) -> tuple[Site, Horizon]:
+    """The receiver's site on the surface (rad, km) and its terrain horizon (azimuths and
+    elevations, rad), if any."""
+    surface = Site(
+        np.deg2rad(spec.site.lat_deg), np.deg2rad(spec.site.lon_deg), spec.site.height_m / 1000.0
+    )
+    horizon = None
+    if spec.site.terrain_mask:
+        horizon = (
+            np.deg2rad([p.azimuth_deg for p in spec.site.terrain_mask]),
+            np.deg2rad([p.elevation_deg for p in spec.site.terrain_mask]),
+        )
+    return surface, horizon
+
+
+def _selection_score(spec: ScenarioSpec, params: link.LinkParameters) -> Score:
+    """The selection rule's score from range (km) and elevation (rad), higher is better:
+    −range for ``min_range``, harvested power (W) on the rule's panel for ``max_power``."""
+    if spec.selection.rule == "min_range":
+        return lambda range_km, elevation_rad: -range_km
+    model = panel_model(spec, spec.selection.panel or spec.panels[0])
+    return lambda range_km, elevation_rad: link.harvested_power_w(
+        range_km * 1000.0, np.pi / 2 - elevation_rad, params, model
+    )
+
+
+def _beaming(spec: ScenarioSpec, geo: access.AccessGeometry, score_of: Score) -> _Beaming:
+    """The satellite chosen at each sample by the rule's score (with the minimum dwell), and
+    its range, incidence on a horizontal panel (π/2 − elevation) and elevation."""
+    score = score_of(geo.range_km, geo.elevation_rad)
+    chosen = selection.select(score, geo.visible, spec.step_s, spec.selection.min_dwell_s)
+    linked = chosen > 0
+    cols = np.arange(chosen.size)
+    pick = np.maximum(chosen - 1, 0)
+
+    def chosen_value(values: np.ndarray) -> np.ndarray:
+        return np.where(linked, values[pick, cols], 0.0)
+
+    elevation = chosen_value(geo.elevation_rad)
+    incidence = np.where(linked, np.pi / 2 - elevation, 0.0)
+    return _Beaming(chosen, chosen_value(geo.range_km), incidence, elevation)
+
+
+def _panels(
+    spec: ScenarioSpec,
+    params: link.LinkParameters,
+    beam: _Beaming,
+    columns: dict[str, np.ndarray],
+) -> dict[str, PanelPublic]:
+    """Harvested power and efficiency of each panel (zero while unlinked): their series go
+    into ``columns``, their metrics are returned."""
+    out = {}
+    for panel in spec.panels:
+        power = np.where(
+            beam.linked,
+            link.harvested_power_w(
+                beam.range_km * 1000.0, beam.incidence_rad, params, panel_model(spec, panel)
+            ),
+            0.0,
+        )
+        columns[series.harvested_power(panel)] = power
+        columns[series.efficiency(panel)] = power / params.transmit_power_w
+        out[panel] = PanelPublic(
+            **metrics.panel_summary(power, beam.linked, params.transmit_power_w, spec.step_s)
+        )
+    return out
+
+
+def _battery(spec: ScenarioSpec, columns: dict[str, np.ndarray]) -> BatteryPublic | None:
+    """The rover battery driven by the first panel's power; its state of charge goes into
+    ``columns``."""
+    if spec.battery is None:
+        return None
+    b = spec.battery
+    panel = spec.panels[0]
+    res = simulate(
+        columns[series.harvested_power(panel)],
+        BatteryModel(b.load_w, b.capacity_wh, b.initial_soc, b.charge_efficiency),
+        spec.step_s,
+    )
+    columns[series.SOC] = res.soc
+    return BatteryPublic(panel=panel, min_soc=res.min_soc, minutes_at_empty=res.minutes_at_empty)
+
+
+def _initialisation(spec: ScenarioSpec, eph: Ephemeris) -> InitialisationPublic:
+    if eph.adjustment_m is None or eph.rate_mismatch_rad_s is None:
+        return InitialisationPublic(mode=spec.satellites.initialisation)
+    return InitialisationPublic(
+        mode=spec.satellites.initialisation,
+        adjustments_m=[float(x) for x in eph.adjustment_m],
+        max_abs_adjustment_m=float(np.abs(eph.adjustment_m).max()),
+        max_rate_mismatch_rad_s=float(np.abs(eph.rate_mismatch_rad_s).max()),
+    )
+
+
+def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, np.ndarray]:
+    """Phase spread between neighbours in each plane, the altitude range and the
+    station-keeping estimate over the window, and the phase deviation per sample
+    (satellites that impacted are left out)."""
+    els = element_set(spec)
+    flying = eph.impact_index < 0
+    radius = np.linalg.norm(eph.r_km, axis=2)
+    altitude = radius[eph.valid] - R_MOON_MEAN_KM
+    u = argument_of_latitude_rad(eph.r_km[flying], eph.v_km_s[flying])
+    deviation = np.zeros(eph.t_tdb_s.size)
+    by_plane: dict[str, float] = {}
+    if flying.sum() >= 2:
+        deviation, per_plane = phase_deviation_deg(
+            u, els.plane[flying], (els.ta_rad + els.argp_rad)[flying]
+        )
+        by_plane = {str(p + 1): v for p, v in per_plane.items()}
+    sk = spec.station_keeping
+    t = eph.t_tdb_s - eph.t_tdb_s[0]
+    dv = np.full(els.count, np.nan)
+    if flying.any():
+        dv[flying] = station_keeping.delta_v_m_s(
+            max(float(t[-1]), 1.0),
+            mean_rate_of_u_rad_s(t, u),
+            radius[flying],
+            els.plane[flying],
+            field_gm_km3_s2(spec),
+            sk.phase_tolerance_deg,
+            sk.min_altitude_km,
+        )
+    known = dv[flying]
+    keeping = StationKeepingPublic(
+        phase_tolerance_deg=sk.phase_tolerance_deg,
+        min_altitude_km=sk.min_altitude_km,
+        delta_v_m_s=[None if np.isnan(x) else float(x) for x in dv],
+        max_delta_v_m_s=float(known.max()) if known.size else 0.0,
+    )
+    formation = FormationPublic(
+        station_keeping=keeping,
+        max_phase_deviation_deg=float(deviation.max()),
+        max_phase_deviation_deg_by_plane=by_plane,
+        min_altitude_km=float(altitude.min()),
+        max_altitude_km=float(altitude.max()),
+    )
+    return formation, deviation
+
+
+def _windows(
+    spec: ScenarioSpec,
+    geo: events.EventGeometry,
+    access_geo: access.AccessGeometry,
+    valid: np.ndarray,
+) -> list[dict[str, Any]]:
+    """Visibility windows: first and last visible sample, duration (samples × step), highest
+    elevation, and the refined rise and set (s after the first sample; None at the scenario's
+    edges or an impact)."""
+    found = access.windows(access_geo.visible, access_geo.elevation_rad)
+    sat = np.array([w.satellite for w in found], dtype=int)
+    first = np.array([w.start_index for w in found], dtype=int)
+    last = np.array([w.end_index for w in found], dtype=int)
+    rise, set_ = events.refine_windows(geo, sat, first, last, valid)
+    rise_s, set_s = (events.offset_s(x, geo.t_tdb_s, spec.step_s) for x in (rise, set_))
+    return [
+        {
+            "satellite": w.satellite,
+            "start_index": w.start_index,
+            "end_index": w.end_index,
+            "duration_s": (w.end_index - w.start_index + 1) * spec.step_s,
+            "max_elevation_deg": float(np.rad2deg(w.max_elevation_rad)),
+            "rise_s": None if np.isnan(rise_s[n]) else float(rise_s[n]),
+            "set_s": None if np.isnan(set_s[n]) else float(set_s[n]),
+        }
+        for n, w in enumerate(found)
+    ]
+
+
+def _refuse_non_finite(columns: dict[str, np.ndarray]) -> None:
+    for name, column in columns.items():
+        if column.dtype.kind == "f" and not np.all(np.isfinite(column)):
+            raise ArithmeticError(f"non-finite values in {name}; refusing to store them")

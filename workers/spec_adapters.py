@@ -1,0 +1,88 @@
+"""The scenario spec as the libraries' inputs: sample grid, initial states, force model,
+integrator settings and link parameters. Degrees become radians and nanometres metres here,
+once; everything downstream is in the units its names carry.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from service.spec import ScenarioSpec
+from workers.astro.elements import cartesian_from_elements
+from workers.astro.forces.model import ForceModel, SpacecraftSurface
+from workers.astro.frames import Frame, rotation_to_icrf
+from workers.astro.gravity_field import load_field
+from workers.astro.propagation import IntegratorSettings
+from workers.astro.time import SampleGrid
+from workers.mission.link import LinkParameters
+from workers.satellites import element_set
+
+__all__ = [
+    "field_gm_km3_s2",
+    "force_model_of",
+    "grid_of",
+    "integrator_of",
+    "link_parameters",
+    "panel_model",
+    "satellite_states",
+]
+
+
+def grid_of(spec: ScenarioSpec) -> SampleGrid:
+    """The output samples: ``spec.samples`` every ``spec.step_s`` from ``spec.epoch``."""
+    return SampleGrid(spec.epoch, spec.step_s, int(spec.samples))
+
+
+def field_gm_km3_s2(spec: ScenarioSpec) -> float:
+    """GM of the scenario's gravity field (km³/s²), which the elements are converted with."""
+    return load_field(spec.force_model.gravity.field, 0).gm_km3_s2
+
+
+def satellite_states(spec: ScenarioSpec) -> np.ndarray:
+    """(K, 6) initial MOON_ICRF states (km, km/s) at the epoch, GM of the scenario's field."""
+    els = element_set(spec)
+    r, v = cartesian_from_elements(
+        els.a_km, els.e, els.i_rad, els.raan_rad, els.argp_rad, els.ta_rad, field_gm_km3_s2(spec)
+    )
+    to_icrf = rotation_to_icrf(Frame(els.frame), grid_of(spec).start_tdb_s)
+    if to_icrf.matrix.ndim == 3:
+        to_icrf = type(to_icrf)(to_icrf.src, to_icrf.dst, to_icrf.matrix[0])
+    return np.hstack([to_icrf.apply(r), to_icrf.apply(v)])
+
+
+def force_model_of(spec: ScenarioSpec) -> ForceModel:
+    fm = spec.force_model
+    return ForceModel(
+        fm.gravity.field,
+        fm.gravity.degree,
+        fm.gravity.order,
+        tuple(fm.third_bodies),
+        fm.srp.enabled,
+        fm.albedo.enabled,
+        SpacecraftSurface(fm.srp.cr, fm.srp.area_m2, fm.srp.mass_kg),
+    )
+
+
+def integrator_of(spec: ScenarioSpec, threads: int = 2) -> IntegratorSettings:
+    return IntegratorSettings(max_step_s=spec.force_model.integrator.max_step_s, threads=threads)
+
+
+def link_parameters(spec: ScenarioSpec) -> LinkParameters:
+    """The laser link in SI units (wavelength m, jitter rad)."""
+    s = spec
+    return LinkParameters(
+        s.link.transmit_power_w,
+        s.link.wavelength_nm * 1e-9,
+        s.link.laser_efficiency,
+        s.link.tx_aperture_m,
+        s.link.misalignment_factor,
+        s.link.pointing_jitter_urad * 1e-6,
+        s.receiver.diameter_m,
+        s.receiver.cell_efficiency,
+    )
+
+
+def panel_model(spec: ScenarioSpec, panel: str) -> str:
+    """The incidence model of a panel: the tracking panel faces the beam; the fixed panel
+    uses the spec's ``fixed_model``."""
+    return "tracking" if panel == "tracking" else spec.fixed_model
