@@ -286,7 +286,7 @@ class ScenarioSpec(_Model):
         if sats.elements is not None:
             return len(sats.elements)
         if sats.oem is not None:
-            from workers.astro.oem import objects
+            from workers.astro.oem_reader import objects
 
             return len(objects(sats.oem))
         c = sats.constellation

@@ -63,7 +63,7 @@ def check_uploads(spec: ScenarioSpec) -> None:
     the cache keys); 422 naming the file, line or keyword, or the object count over the cap."""
     if spec.satellites.oem is None:
         return
-    from workers.astro.oem import OemError, object_count, objects  # no compiled code
+    from workers.astro.oem_reader import OemError, object_count, objects  # no compiled code
 
     count = object_count(spec.satellites.oem)
     if count > MAX_SATELLITES:

@@ -38,8 +38,8 @@ def oem_batch(
 ) -> Ephemeris:
     """Uploaded OEM satellites at 0-based ``indices``, interpolated onto the grid (no
     propagation); ``progress`` as for a propagation."""
-    from workers.astro.oem import objects
     from workers.astro.oem_grid import states_on_grid
+    from workers.astro.oem_reader import objects
 
     grid = grid_of(spec)
     found = objects(spec.satellites.oem)

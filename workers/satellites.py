@@ -69,7 +69,7 @@ def element_set(spec: ScenarioSpec) -> ElementSet:
 
 
 def _oem_keys(spec: ScenarioSpec) -> list[str]:
-    from workers.astro.oem import objects
+    from workers.astro.oem_reader import objects
 
     grid = json.dumps(
         {

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import logging
+from collections.abc import Awaitable, Callable
 from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 from pydantic import ValidationError
 from sqlalchemy.exc import OperationalError
 from starlette.exceptions import HTTPException as StarletteHTTPException
@@ -41,63 +42,86 @@ def validation_problem(messages: list[dict[str, str]], instance: str) -> JSONRes
     return problem(422, "Invalid request", detail, instance, errors=messages)
 
 
+async def _validation(request: Request, exc: Exception) -> JSONResponse:
+    """A body or parameter that does not validate: 422 naming each field, or 400 when the
+    body is not JSON at all."""
+    assert isinstance(exc, RequestValidationError)
+    errors = list(exc.errors())
+    if any(e.get("type") == "json_invalid" for e in errors):
+        return problem(
+            400,
+            "Malformed JSON",
+            "the request body is not valid JSON: " + str(errors[0].get("ctx", {}).get("error", "")),
+            request.url.path,
+        )
+    return validation_problem(validation_messages(errors), request.url.path)
+
+
+async def _pydantic(request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, ValidationError)
+    return validation_problem(validation_messages(exc.errors()), request.url.path)
+
+
+async def _problem(request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, ProblemError)
+    return problem(
+        exc.status, exc.title, exc.detail, request.url.path, headers=exc.headers, **exc.extra
+    )
+
+
+async def _store(request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, StoreError)
+    extra = {"scenario_status": exc.scenario_status} if isinstance(exc, ResultsNotReady) else {}
+    return problem(exc.status, exc.title, str(exc), request.url.path, **extra)
+
+
+async def _http(request: Request, exc: Exception) -> JSONResponse:
+    assert isinstance(exc, StarletteHTTPException)
+    titles = {404: "Not found", 405: "Method not allowed", 413: "Request too large"}
+    return problem(
+        exc.status_code,
+        titles.get(exc.status_code, "Error"),
+        str(exc.detail),
+        request.url.path,
+        headers=getattr(exc, "headers", None),
+    )
+
+
+async def _db_down(request: Request, exc: Exception) -> JSONResponse:
+    log.warning("database unavailable: %s", exc)
+    return problem(
+        503,
+        "Database unavailable",
+        "the database cannot be reached; retry shortly",
+        request.url.path,
+        headers={"Retry-After": "5"},
+    )
+
+
+async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
+    log.exception("unhandled error on %s", request.url.path)
+    return problem(
+        500,
+        "Internal server error",
+        "an unexpected error occurred; it has been logged",
+        request.url.path,
+    )
+
+
+HANDLERS: tuple[
+    tuple[type[Exception], Callable[[Request, Exception], Awaitable[Response]]], ...
+] = (
+    (RequestValidationError, _validation),
+    (ValidationError, _pydantic),
+    (ProblemError, _problem),
+    (StoreError, _store),
+    (StarletteHTTPException, _http),
+    (OperationalError, _db_down),
+    (Exception, _unexpected),
+)
+
+
 def install_handlers(app: FastAPI) -> None:
-    @app.exception_handler(RequestValidationError)
-    async def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
-        errors = list(exc.errors())
-        if any(e.get("type") == "json_invalid" for e in errors):
-            return problem(
-                400,
-                "Malformed JSON",
-                "the request body is not valid JSON: "
-                + str(errors[0].get("ctx", {}).get("error", "")),
-                request.url.path,
-            )
-        return validation_problem(validation_messages(errors), request.url.path)
-
-    @app.exception_handler(ValidationError)
-    async def _pydantic(request: Request, exc: ValidationError) -> JSONResponse:
-        return validation_problem(validation_messages(exc.errors()), request.url.path)
-
-    @app.exception_handler(ProblemError)
-    async def _problem(request: Request, exc: ProblemError) -> JSONResponse:
-        return problem(
-            exc.status, exc.title, exc.detail, request.url.path, headers=exc.headers, **exc.extra
-        )
-
-    @app.exception_handler(StoreError)
-    async def _store(request: Request, exc: StoreError) -> JSONResponse:
-        extra = {"scenario_status": exc.scenario_status} if isinstance(exc, ResultsNotReady) else {}
-        return problem(exc.status, exc.title, str(exc), request.url.path, **extra)
-
-    @app.exception_handler(StarletteHTTPException)
-    async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
-        titles = {404: "Not found", 405: "Method not allowed", 413: "Request too large"}
-        return problem(
-            exc.status_code,
-            titles.get(exc.status_code, "Error"),
-            str(exc.detail),
-            request.url.path,
-            headers=getattr(exc, "headers", None),
-        )
-
-    @app.exception_handler(OperationalError)
-    async def _db_down(request: Request, exc: OperationalError) -> JSONResponse:
-        log.warning("database unavailable: %s", exc)
-        return problem(
-            503,
-            "Database unavailable",
-            "the database cannot be reached; retry shortly",
-            request.url.path,
-            headers={"Retry-After": "5"},
-        )
-
-    @app.exception_handler(Exception)
-    async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
-        log.exception("unhandled error on %s", request.url.path)
-        return problem(
-            500,
-            "Internal server error",
-            "an unexpected error occurred; it has been logged",
-            request.url.path,
-        )
+    """Every error as problem+json: the handlers of :data:`HANDLERS`, most specific first."""
+    for kind, handler in HANDLERS:
+        app.add_exception_handler(kind, handler)

@@ -25,6 +25,7 @@ from typing import IO, Any
 
 import numpy as np
 
+from service.exports.oem import write_oem
 from service.exports.spk import write_spk
 from service.exports.tables import (
     ACCESS_COLUMNS,
@@ -34,7 +35,6 @@ from service.exports.tables import (
     schedule_table,
     series_csv,
 )
-from service.oem import write_oem
 from service.summary import SummaryPublic
 from service.time_grid import utc_epoch
 from workers.astro.constants import GM_MOON_DE440_KM3_S2

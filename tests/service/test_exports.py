@@ -129,7 +129,7 @@ def test_the_czml_scene_parses_and_its_beams_are_the_schedule(client, finished):
 
 
 def test_the_bundle_holds_every_file_with_its_checksum(client, finished):
-    from workers.astro.oem import parse_oem
+    from workers.astro.oem_reader import parse_oem
 
     r = client.get(f"/v1/scenarios/{finished}/bundle.zip")
     assert r.status_code == 200 and r.headers["content-type"] == "application/zip"

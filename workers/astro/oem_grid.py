@@ -3,7 +3,7 @@
 LAGRANGE of degree d uses the d + 1 nearest records (positions and velocities separately);
 HERMITE of degree d the (d + 1)/2 nearest records with their velocities. MOON_PA and MOON_ME
 states are rotated to MOON_ICRF: r = R r_b, v = R v_b + Ṙ r_b, Ṙ by a ±1 s central
-difference of R. Kept apart from the parser (``workers.astro.oem``), which the API uses and
+difference of R. Kept apart from the parser (``workers.astro.oem_reader``), which the API uses and
 which needs no lunar orientation.
 """
 
@@ -14,7 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from workers.astro.frames import Frame, rotation_to_icrf
-from workers.astro.oem import OemError, OemSegment
+from workers.astro.oem_reader import OemError, OemSegment
 
 __all__ = ["PROGRESS_EVERY", "states_on_grid"]
 

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from workers.astro.bodies import build_table
 from workers.astro.constants import R_MOON_MEAN_KM
 from workers.astro.elements import elements_from_cartesian
-from workers.astro.ephemeris import build_table
-from workers.astro.forces.model import ForceModel, compile_force_model
+from workers.astro.forces.model import CompiledForceModel, ForceModel, compile_force_model
 from workers.astro.frames import Frame
 from workers.astro.gravity_field import load_field
 from workers.astro.integrator import adams_coefficients, integrate_chunk, start_history
@@ -113,14 +113,7 @@ def propagate(
     states = np.array(initial_states, dtype=np.float64, ndmin=2)
     field = load_field(force_model.gravity_field, force_model.degree, force_model.order)
     validate_states(states, field.gm_km3_s2)
-    h, every = settings.step_for(grid.step_s)
-    k = settings.order
-    total_steps = (grid.samples - 1) * every
-    t0 = grid.start_tdb_s
-    table = build_table(t0, t0 + max(total_steps, k) * h)
-    fm = compile_force_model(force_model, table)
-    beta_ab, beta_am = adams_coefficients(k)
-
+    run = _Run.of(grid, force_model, settings)
     n_sat = states.shape[0]
     groups = [g for g in np.array_split(np.arange(n_sat), min(settings.threads, n_sat)) if g.size]
     r_out = np.empty((grid.samples, n_sat, 3))
@@ -134,86 +127,154 @@ def propagate(
         with lock:
             done_steps[group] = steps
             if progress is not None and not stop.is_set():
-                progress(sum(done_steps) / max(1, total_steps * len(groups)))
+                progress(sum(done_steps) / max(1, run.total_steps * len(groups)))
 
-    def run(group: int) -> None:
+    def integrate(group: int) -> None:
         idx = groups[group]
-        r = np.ascontiguousarray(states[idx, :3])
-        v = np.ascontiguousarray(states[idx, 3:])
-        alive = np.ones(idx.size, dtype=np.bool_)
-        hit = np.full(idx.size, np.inf)
-        out_r = np.empty((grid.samples, idx.size, 3))
-        out_v = np.empty((grid.samples, idx.size, 3))
-        hist_v = np.empty((k, idx.size, 3))
-        hist_a = np.empty((k, idx.size, 3))
-        start_k = min(k, total_steps + 1)
-        sr, sv = np.empty((start_k, idx.size, 3)), np.empty((start_k, idx.size, 3))
-        start_history(
-            t0,
-            h,
-            start_k,
-            settings.startup_substeps,
-            r,
-            v,
-            alive,
-            hit,
-            R_MOON_MEAN_KM,
-            fm,
-            hist_v[:start_k],
-            hist_a[:start_k],
-            sr,
-            sv,
-        )
-        for j in range(0, start_k, every):
-            out_r[j // every], out_v[j // every] = sr[j], sv[j]
-        step = start_k - 1
-        while step < total_steps:
-            if stop.is_set():
-                return
-            n = min(settings.chunk_steps, total_steps - step)
-            integrate_chunk(
-                t0 + step * h,
-                h,
-                step,
-                n,
-                every,
-                r,
-                v,
-                hist_v,
-                hist_a,
-                beta_ab,
-                beta_am,
-                alive,
-                hit,
-                R_MOON_MEAN_KM,
-                fm,
-                out_r,
-                out_v,
-                settings.corrector_degree,
-            )
-            step += n
-            report(group, step)
-        r_out[:, idx], v_out[:, idx] = out_r, out_v
-        impact_t[idx] = hit
+        found = run.integrate(states[idx], stop, lambda steps: report(group, steps))
+        if found is not None:
+            r_out[:, idx], v_out[:, idx], impact_t[idx] = found
 
     with ThreadPoolExecutor(max_workers=len(groups)) as pool:
-        futures = [pool.submit(run, g) for g in range(len(groups))]
+        futures = [pool.submit(integrate, g) for g in range(len(groups))]
         try:
             for f in futures:
                 f.result()
         except BaseException:
             stop.set()
             raise
-
-    t_samples = grid.t_tdb_s
-    impact_index = np.full(n_sat, -1, dtype=np.int64)
-    for s in np.flatnonzero(np.isfinite(impact_t)):
-        impact_index[s] = int(np.searchsorted(t_samples, impact_t[s] - 1e-9))
-        r_out[impact_index[s] :, s] = r_out[max(impact_index[s] - 1, 0), s]
-        v_out[impact_index[s] :, s] = 0.0
+    impact_index = _freeze_after_impact(grid.t_tdb_s, impact_t, r_out, v_out)
     return Ephemeris(
-        t_samples,
+        grid.t_tdb_s,
         np.ascontiguousarray(r_out.transpose(1, 0, 2)),
         np.ascontiguousarray(v_out.transpose(1, 0, 2)),
         impact_index,
     )
+
+
+@dataclass(frozen=True)
+class _Run:
+    """One propagation's fixed inputs: the compiled force model on its ephemeris table, the
+    step h (s) and steps per output sample, the number of steps, and the Adams coefficients."""
+
+    settings: IntegratorSettings
+    fm: CompiledForceModel
+    t0_tdb_s: float
+    h_s: float
+    every: int
+    samples: int
+    total_steps: int
+    beta_ab: np.ndarray
+    beta_am: np.ndarray
+
+    @classmethod
+    def of(cls, grid: SampleGrid, force_model: ForceModel, settings: IntegratorSettings) -> _Run:
+        h, every = settings.step_for(grid.step_s)
+        total_steps = (grid.samples - 1) * every
+        t0 = grid.start_tdb_s
+        table = build_table(t0, t0 + max(total_steps, settings.order) * h)
+        beta_ab, beta_am = adams_coefficients(settings.order)
+        return cls(
+            settings,
+            compile_force_model(force_model, table),
+            t0,
+            h,
+            every,
+            grid.samples,
+            total_steps,
+            beta_ab,
+            beta_am,
+        )
+
+    def integrate(
+        self, states: np.ndarray, stop: threading.Event, report: Callable[[int], None]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """States (samples, n, 3) ×2 and impact epochs (TDB s, inf if none) of (n, 6)
+        ``states``: RK4 start-up, then ABM chunks with ``report(steps done)`` between them;
+        None when ``stop`` is set."""
+        k, n = self.settings.order, states.shape[0]
+        r = np.ascontiguousarray(states[:, :3])
+        v = np.ascontiguousarray(states[:, 3:])
+        alive = np.ones(n, dtype=np.bool_)
+        hit = np.full(n, np.inf)
+        out_r = np.empty((self.samples, n, 3))
+        out_v = np.empty((self.samples, n, 3))
+        hist_v = np.empty((k, n, 3))
+        hist_a = np.empty((k, n, 3))
+        step = self._start(r, v, alive, hit, hist_v, hist_a, out_r, out_v)
+        while step < self.total_steps:
+            if stop.is_set():
+                return None
+            count = min(self.settings.chunk_steps, self.total_steps - step)
+            integrate_chunk(
+                self.t0_tdb_s + step * self.h_s,
+                self.h_s,
+                step,
+                count,
+                self.every,
+                r,
+                v,
+                hist_v,
+                hist_a,
+                self.beta_ab,
+                self.beta_am,
+                alive,
+                hit,
+                R_MOON_MEAN_KM,
+                self.fm,
+                out_r,
+                out_v,
+                self.settings.corrector_degree,
+            )
+            step += count
+            report(step)
+        return out_r, out_v, hit
+
+    def _start(
+        self,
+        r: np.ndarray,
+        v: np.ndarray,
+        alive: np.ndarray,
+        hit: np.ndarray,
+        hist_v: np.ndarray,
+        hist_a: np.ndarray,
+        out_r: np.ndarray,
+        out_v: np.ndarray,
+    ) -> int:
+        """The first k − 1 steps by RK4 (filling the Adams history and the samples among
+        them); returns the step reached."""
+        start_k = min(self.settings.order, self.total_steps + 1)
+        n = r.shape[0]
+        sr, sv = np.empty((start_k, n, 3)), np.empty((start_k, n, 3))
+        start_history(
+            self.t0_tdb_s,
+            self.h_s,
+            start_k,
+            self.settings.startup_substeps,
+            r,
+            v,
+            alive,
+            hit,
+            R_MOON_MEAN_KM,
+            self.fm,
+            hist_v[:start_k],
+            hist_a[:start_k],
+            sr,
+            sv,
+        )
+        for j in range(0, start_k, self.every):
+            out_r[j // self.every], out_v[j // self.every] = sr[j], sv[j]
+        return start_k - 1
+
+
+def _freeze_after_impact(
+    t_samples: np.ndarray, impact_t: np.ndarray, r_out: np.ndarray, v_out: np.ndarray
+) -> np.ndarray:
+    """Each satellite's first sample at or after its impact (−1 if none); from there on its
+    position is held at the last sample before and its velocity is zero (in place)."""
+    impact_index = np.full(impact_t.size, -1, dtype=np.int64)
+    for s in np.flatnonzero(np.isfinite(impact_t)):
+        impact_index[s] = int(np.searchsorted(t_samples, impact_t[s] - 1e-9))
+        r_out[impact_index[s] :, s] = r_out[max(impact_index[s] - 1, 0), s]
+        v_out[impact_index[s] :, s] = 0.0
+    return impact_index

@@ -22,8 +22,8 @@ from service.api.schemas import (
     SummaryPublic,
     TimeseriesPublic,
 )
+from service.exports.oem import write_oem
 from service.exports.tables import ACCESS_COLUMNS, access_rows, csv_text
-from service.oem import write_oem
 from service.plot_kinds import PLOT_FIELDS, PLOTS
 from service.status import ScenarioStatus
 from service.store import EphemerisUnavailable, Principal, ResultsNotReady, Store

@@ -7,8 +7,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from tests.workers.astro import reference_gravity as ref
+from workers.astro.bodies import moon_to_earth_km, moon_to_sun_km
 from workers.astro.constants import GM_EARTH_DE440_KM3_S2, GM_SUN_DE440_KM3_S2
-from workers.astro.ephemeris import moon_to_earth_km, moon_to_sun_km
 from workers.astro.forces import srp
 from workers.astro.forces.model import ForceModel
 from workers.astro.frames import Frame, rotation_to_icrf

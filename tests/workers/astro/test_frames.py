@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from workers.astro.ephemeris import moon_to_earth_km
+from workers.astro.bodies import moon_to_earth_km
 from workers.astro.frames import Frame, Rotation, me_from_pa, rotation_to_icrf
 
 M_KM = 1e-3

@@ -14,8 +14,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from workers.astro.bodies import EphemerisTable, hermite_eval
 from workers.astro.constants import GM_EARTH_DE440_KM3_S2, GM_SUN_DE440_KM3_S2
-from workers.astro.ephemeris import EphemerisTable, hermite_eval
 from workers.astro.forces.albedo import albedo_kernel
 from workers.astro.forces.harmonics import (
     HarmonicsModel,

@@ -1,4 +1,5 @@
-"""Moon-centred positions of the Earth and the Sun (ICRF axes) from JPL DE440.
+"""Moon-centred positions of the Earth and the Sun (ICRF axes) from JPL DE440: the bodies'
+ephemeris (a satellite's states are a ``propagation.Ephemeris``; stored ones, the cache).
 
 Direct reads use ``jplephem`` on ``de440s.bsp``:
 
@@ -9,7 +10,7 @@ Inside the integrator the vectors come from a table sampled every ``step_s`` (de
 and a cubic Hermite interpolant through positions and velocities. Its error is bounded by
 h⁴/384·max|r⁗|; for the Moon→Earth vector (|r⁗| ≈ 384 400 km·(2.66e-6 s⁻¹)⁴ ≈ 2e-17 km/s⁴)
 that is ≈ 1e-5 km at h = 3600 s, i.e. a relative third-body error near 1e-11
-(``tests/workers/astro/test_ephemeris.py`` measures it against the direct read).
+(``tests/workers/astro/test_bodies.py`` measures it against the direct read).
 """
 
 from __future__ import annotations

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from service.oem import write_oem
-from workers.astro.oem import OemError, objects, parse_oem
+from service.exports.oem import write_oem
 from workers.astro.oem_grid import states_on_grid
+from workers.astro.oem_reader import OemError, objects, parse_oem
 from workers.astro.time import SampleGrid, parse_utc
 
 MM_KM = 1e-6

@@ -1,6 +1,6 @@
 import numpy as np
 
-from workers.astro.ephemeris import build_table, hermite_eval, moon_to_earth_km, moon_to_sun_km
+from workers.astro.bodies import build_table, hermite_eval, moon_to_earth_km, moon_to_sun_km
 from workers.astro.time import parse_utc, tdb_s_from_utc
 
 KM = 1.0
