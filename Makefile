@@ -21,6 +21,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check service workers migrations tests benchmarks
 	$(BIN)/ruff format --check service workers migrations tests benchmarks
 	$(BIN)/lint-imports
+	$(BIN)/mypy
 
 # The docs-page test drives Debian's headless Chromium; install it when it is missing.
 browser:
@@ -50,4 +51,4 @@ openapi: $(STAMP)
 	$(BIN)/python -m service.openapi_export > openapi.yaml
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .ruff_cache .mypy_cache

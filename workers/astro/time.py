@@ -134,7 +134,7 @@ def tdb_iso(t_tdb_s: np.ndarray) -> list[str]:
 
 def utc_from_tdb_s(t_tdb_s: float) -> datetime:
     """Inverse of :func:`tdb_s_from_utc` (to well under a microsecond, off leap seconds)."""
-    tt_s = t_tdb_s - tdb_minus_tt_s(t_tdb_s)
+    tt_s = t_tdb_s - float(tdb_minus_tt_s(t_tdb_s))
     guess = _J2000_UTC + timedelta(seconds=tt_s)
     for _ in range(2):
         guess = _J2000_UTC + timedelta(seconds=tt_s - (tai_minus_utc_s(guess) - 32))

@@ -10,6 +10,8 @@ summary: ``handovers`` = changes from one satellite directly to another, ``los_l
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from workers.mission.events import Boundary, EventGeometry, offset_s
@@ -23,7 +25,7 @@ def schedule(
     geo: EventGeometry,
     step_s: float,
     efficiency: dict[str, np.ndarray],
-) -> dict:
+) -> dict[str, Any]:
     """``{"intervals", "outages", "counts"}``: intervals with satellite, start/end offsets
     (s after the first sample), duration (s), elevation (deg) and range (km) at start and end,
     and per panel the mean and minimum efficiency over the interval's samples; outages with
@@ -47,7 +49,7 @@ def schedule(
         for name, values in efficiency.items()
     }
 
-    def row(r: int) -> dict:
+    def row(r: int) -> dict[str, Any]:
         return {
             "start_s": float(start[r]),
             "end_s": float(end[r]),
@@ -60,7 +62,7 @@ def schedule(
     intervals = [
         {
             "satellite": int(satellite[r]),
-            **row(r),
+            **row(int(r)),
             "start_elevation_deg": float(np.rad2deg(el0[n])),
             "end_elevation_deg": float(np.rad2deg(el1[n])),
             "start_range_km": float(z0[n]),
@@ -72,7 +74,7 @@ def schedule(
         }
         for n, r in enumerate(beams)
     ]
-    outages = [row(r) for r in np.flatnonzero(satellite == 0)]
+    outages = [row(int(r)) for r in np.flatnonzero(satellite == 0)]
     handovers = int(np.count_nonzero((boundary.before > 0) & (boundary.after > 0)))
     return {
         "intervals": intervals,
