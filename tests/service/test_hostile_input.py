@@ -244,7 +244,7 @@ def test_projected_panel_power_in_chunks_equals_all_at_once(monkeypatch):
 def test_an_oem_upload_is_parsed_once_per_submission(client, monkeypatch):
     from tests.service.oem_files import circular_oem
     from tests.service.test_oem_import import _oem_body
-    from workers.astro import oem
+    from workers.astro import oem_reader as oem
 
     parses = []
     original = oem.parse_oem
