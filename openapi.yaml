@@ -915,6 +915,14 @@ components:
         longest_outage_minutes:
           type: number
           title: Longest Outage Minutes
+        min_best_elevation_deg:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Min Best Elevation Deg
+          description: 'the access margin: the lowest, over the samples, of the highest elevation of any
+            satellite clear of the terrain (−90 when none is), i.e. the largest elevation mask that would
+            still give continuous access; negative when access is not continuous'
       type: object
       required:
       - accessible_samples
@@ -1170,8 +1178,9 @@ components:
           enum:
           - osculating
           - mean_rate
+          - mean_elements
           title: Initialisation
-          default: osculating
+          default: mean_elements
         force_model:
           $ref: '#/components/schemas/ForceModelSpec'
         requirement:
@@ -1376,6 +1385,20 @@ components:
             type: number
           type: object
           title: Max Phase Deviation Deg By Plane
+        max_slot_deviation_deg:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Max Slot Deviation Deg
+          description: largest departure of a satellite from its slot (its phase advance less the constellation's
+            mean advance), any satellite, over the window
+        max_slot_deviation_deg_by_plane:
+          anyOf:
+          - additionalProperties:
+              type: number
+            type: object
+          - type: 'null'
+          title: Max Slot Deviation Deg By Plane
         min_altitude_km:
           type: number
           title: Min Altitude Km
@@ -1446,6 +1469,7 @@ components:
           enum:
           - osculating
           - mean_rate
+          - mean_elements
           title: Mode
         adjustments_m:
           anyOf:
@@ -1464,6 +1488,13 @@ components:
           - type: number
           - type: 'null'
           title: Max Rate Mismatch Rad S
+          description: with mean_rate
+        max_mean_a_residual_m:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Max Mean A Residual M
+          description: 'with mean_elements: the largest |mean a − nominal a| left (m)'
       type: object
       required:
       - mode
@@ -1657,6 +1688,15 @@ components:
           title: Access Rate
           description: fraction of samples linked
           default: 1.0
+        min_best_elevation_deg:
+          anyOf:
+          - type: number
+            maximum: 90.0
+            minimum: -90.0
+          - type: 'null'
+          title: Min Best Elevation Deg
+          description: 'the access margin required (°): 5 asks for access that stays continuous under
+            a 5° elevation mask'
         min_mean_efficiency:
           anyOf:
           - type: number
@@ -1712,9 +1752,13 @@ components:
           enum:
           - osculating
           - mean_rate
+          - mean_elements
           title: Initialisation
-          description: 'osculating: the elements as given (the study''s way); mean_rate: initial semi-major
-            axes tuned so that every satellite keeps the nominal orbit''s mean rate'
+          description: 'osculating: the elements as given (the study''s way); mean_elements: initial a,
+            e and ω tuned so that each satellite''s mean a and eccentricity vector over one nodal period
+            of its propagation equal the nominal ones (drift-free, recommended); mean_rate: initial a
+            tuned so that each satellite''s mean rate of argument of latitude fitted over one day equals
+            the nominal orbit''s'
           default: osculating
       additionalProperties: false
       type: object

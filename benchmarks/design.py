@@ -25,7 +25,7 @@ def main() -> None:
     parser.add_argument("--k-min", type=int, default=8)
     parser.add_argument("--k-max", type=int, default=40)
     parser.add_argument("--samples", type=int, default=39360)
-    parser.add_argument("--initialisation", default="osculating")
+    parser.add_argument("--initialisation", default="mean_elements")
     args = parser.parse_args()
     req = DesignRequest(
         planes_raan_deg=[0, 90, 225, 315],
@@ -44,11 +44,14 @@ def main() -> None:
         f"design search, 4 planes, K {args.k_min}..{args.k_max}, {args.samples} samples, "
         f"degree 50 ({args.initialisation}): {first:.0f} s"
     )
-    print("| K | access rate | longest outage (min) | mean ζ tracking | mean ζ fixed |")
-    print("|---|---|---|---|---|")
+    print(
+        "| K | access rate | longest outage (min) | margin (°) | mean ζ tracking | mean ζ fixed |"
+    )
+    print("|---|---|---|---|---|---|")
     for k, _, m in rows:
         print(
             f"| {k} | {m['access_rate']:.4f} | {m['longest_outage_minutes']:.0f} | "
+            f"{m['min_best_elevation_deg']:.2f} | "
             f"{m['tracking.mean_efficiency']:.4f} | {m['fixed.mean_efficiency']:.4f} |"
         )
     print(f"chosen K for access 1.0: {chosen_k(rows, req.requirement)}")

@@ -3,8 +3,10 @@
 For each K in [k_min, k_max] the study's layout (K satellites, true-anomaly step 360°/K,
 round-robin over the given planes) is a normal scenario; they run as one sweep over K, sharing
 cached propagations, so re-running the search with another link or requirement only analyses.
-The chosen K is the smallest whose run meets the requirement (access rate, optionally a minimum
-mean efficiency of one panel), decided once every smaller K has finished.
+The chosen K is the smallest whose run meets the requirement (access rate, optionally an access
+margin — the lowest best elevation — and a minimum mean efficiency of one panel), decided once
+every smaller K has finished. Satellites are deployed drift-free (``mean_elements``) unless
+the request says otherwise.
 """
 
 from __future__ import annotations
@@ -32,6 +34,13 @@ class Requirement(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     access_rate: float = Field(1.0, ge=0.0, le=1.0, description="fraction of samples linked")
+    min_best_elevation_deg: float | None = Field(
+        None,
+        ge=-90.0,
+        le=90.0,
+        description="the access margin required (°): 5 asks for access that stays continuous "
+        "under a 5° elevation mask",
+    )
     min_mean_efficiency: float | None = Field(None, ge=0.0, le=1.0)
     panel: Literal["tracking", "fixed"] = "tracking"
 
@@ -64,7 +73,7 @@ class DesignRequest(BaseModel):
     step_s: float = Field(60.0, ge=1.0, le=86400.0)
     samples: int = Field(39360, ge=2, le=1_000_000)
     elevation_mask_deg: float = Field(0.0, ge=-10.0, le=90.0)
-    initialisation: Literal["osculating", "mean_rate"] = "osculating"
+    initialisation: Literal["osculating", "mean_rate", "mean_elements"] = "mean_elements"
     force_model: ForceModelSpec = Field(default_factory=ForceModelSpec)
     requirement: Requirement = Field(default_factory=Requirement)
     k_min: int = Field(8, ge=1, le=1000)
@@ -115,6 +124,10 @@ def meets(metrics: dict[str, Any], req: Requirement) -> bool:
     """Whether one K's flattened summary metrics meet the requirement."""
     if metrics.get("access_rate") is None or metrics["access_rate"] < req.access_rate - 1e-12:
         return False
+    if req.min_best_elevation_deg is not None:
+        margin = metrics.get("min_best_elevation_deg")
+        if margin is None or margin < req.min_best_elevation_deg:
+            return False
     if req.min_mean_efficiency is not None:
         return metrics.get(f"{req.panel}.mean_efficiency", 0.0) >= req.min_mean_efficiency
     return True

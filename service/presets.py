@@ -39,7 +39,7 @@ def _study(count: int, planes: str) -> dict[str, Any]:
 def _drift_free(count: int) -> dict[str, Any]:
     body = _study(count, "quad")
     body["name"] = f"drift-free-{count}-quad"
-    body["satellites"]["initialisation"] = "mean_rate"
+    body["satellites"]["initialisation"] = "mean_elements"
     return body
 
 
@@ -62,7 +62,7 @@ PRESET_DESCRIPTIONS = {
 PRESET_DESCRIPTIONS["paper-40-quad"] += " (the benchmark)."
 for _k in (30, 40):
     PRESET_DESCRIPTIONS[f"drift-free-{_k}-quad"] = (
-        f"The study's {_k}-satellite quad layout deployed drift-free (mean_rate initialisation)"
+        f"The study's {_k}-satellite quad layout deployed drift-free (mean_elements initialisation)"
     )
 
 

@@ -18,7 +18,8 @@ def summary_text(name: str, summary: SummaryPublic) -> str:
         f"scenario {name}: {summary.samples} samples at {summary.step_s} s",
         f"  access rate {a.access_rate:.4f} ({a.accessible_samples} samples), "
         f"LoS loss {a.los_loss_minutes:.0f} min, longest outage "
-        f"{a.longest_outage_minutes:.0f} min, handovers {summary.handovers}",
+        f"{a.longest_outage_minutes:.0f} min, handovers {summary.handovers}"
+        + _margin_text(a.min_best_elevation_deg),
     ]
     for panel, p in summary.panels.items():
         lines.append(
@@ -30,6 +31,10 @@ def summary_text(name: str, summary: SummaryPublic) -> str:
         b = summary.battery
         lines.append(f"  battery min SOC {b.min_soc:.3f}, {b.minutes_at_empty:.0f} min empty")
     return "\n".join(lines) + "\n"
+
+
+def _margin_text(margin_deg: float | None) -> str:
+    return "" if margin_deg is None else f", margin {margin_deg:.2f}° (lowest best elevation)"
 
 
 def reproduce(
@@ -57,6 +62,10 @@ def reproduce(
     return path
 
 
+def _degrees(value: float | None) -> str:
+    return "–" if value is None else f"{value:.2f}"
+
+
 def _markdown(s: dict[str, SummaryPublic]) -> str:
     first = next(iter(s.values()))
     rows = [
@@ -66,15 +75,16 @@ def _markdown(s: dict[str, SummaryPublic]) -> str:
         "SRP. Every figure below was computed by this run.\n",
         "## Access\n",
         "| satellites | planes | accessible samples | access rate | "
-        "LoS loss (min) | longest outage (min) |",
-        "|---|---|---|---|---|---|",
+        "LoS loss (min) | longest outage (min) | margin (°) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for k in (30, 40):
         for planes in ("single", "double", "triple", "quad"):
             a = s[f"paper-{k}-{planes}"].access
             rows.append(
                 f"| {k} | {planes} | {a.accessible_samples} | {a.access_rate:.4f}"
-                f" | {a.los_loss_minutes:.0f} | {a.longest_outage_minutes:.0f} |"
+                f" | {a.los_loss_minutes:.0f} | {a.longest_outage_minutes:.0f}"
+                f" | {_degrees(a.min_best_elevation_deg)} |"
             )
     rows += [
         "",

@@ -118,10 +118,13 @@ class Satellites(_Model):
         max_length=100,
         description="CCSDS OEM 2.0 KVN texts (CENTER_NAME = MOON)",
     )
-    initialisation: Literal["osculating", "mean_rate"] = Field(
+    initialisation: Literal["osculating", "mean_rate", "mean_elements"] = Field(
         "osculating",
-        description="osculating: the elements as given (the study's way); mean_rate: initial "
-        "semi-major axes tuned so that every satellite keeps the nominal orbit's mean rate",
+        description="osculating: the elements as given (the study's way); mean_elements: "
+        "initial a, e and ω tuned so that each satellite's mean a and eccentricity vector over "
+        "one nodal period of its propagation equal the nominal ones (drift-free, recommended); "
+        "mean_rate: initial a tuned so that each satellite's mean rate of argument of latitude "
+        "fitted over one day equals the nominal orbit's",
     )
 
     @model_validator(mode="after")

@@ -29,6 +29,12 @@ class AccessPublic(BaseModel):
     access_rate: float = Field(description="fraction 0…1 of samples with a satellite linked")
     los_loss_minutes: float
     longest_outage_minutes: float
+    min_best_elevation_deg: float | None = Field(
+        None,
+        description="the access margin: the lowest, over the samples, of the highest elevation "
+        "of any satellite clear of the terrain (−90 when none is), i.e. the largest elevation "
+        "mask that would still give continuous access; negative when access is not continuous",
+    )
 
 
 class PanelPublic(BaseModel):
@@ -58,15 +64,24 @@ class FormationPublic(BaseModel):
         description="largest departure of a neighbour spacing from the nominal spacing, any plane"
     )
     max_phase_deviation_deg_by_plane: dict[str, float]
+    max_slot_deviation_deg: float | None = Field(
+        None,
+        description="largest departure of a satellite from its slot (its phase advance less "
+        "the constellation's mean advance), any satellite, over the window",
+    )
+    max_slot_deviation_deg_by_plane: dict[str, float] | None = None
     min_altitude_km: float
     max_altitude_km: float
 
 
 class InitialisationPublic(BaseModel):
-    mode: Literal["osculating", "mean_rate"]
+    mode: Literal["osculating", "mean_rate", "mean_elements"]
     adjustments_m: list[float] | None = None
     max_abs_adjustment_m: float | None = None
-    max_rate_mismatch_rad_s: float | None = None
+    max_rate_mismatch_rad_s: float | None = Field(None, description="with mean_rate")
+    max_mean_a_residual_m: float | None = Field(
+        None, description="with mean_elements: the largest |mean a − nominal a| left (m)"
+    )
 
 
 class SummaryPublic(BaseModel):

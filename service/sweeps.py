@@ -191,6 +191,7 @@ def metrics_row(summary: SummaryPublic | None) -> dict[str, float | int | None]:
         "access_rate": summary.access.access_rate,
         "los_loss_minutes": summary.access.los_loss_minutes,
         "longest_outage_minutes": summary.access.longest_outage_minutes,
+        "min_best_elevation_deg": summary.access.min_best_elevation_deg,
         "handovers": summary.handovers,
     }
     for panel, values in summary.panels.items():

@@ -34,6 +34,7 @@ from workers.mission.formation import (
     argument_of_latitude_rad,
     mean_rate_of_u_rad_s,
     phase_deviation_deg,
+    slot_deviation_deg,
 )
 from workers.mission.schedule import schedule
 from workers.satellites import element_set
@@ -94,11 +95,15 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
     battery = _battery(spec, columns)
     formation = None
     if spec.satellites.oem is None:
-        formation, columns[series.PHASE_DEVIATION_DEG] = _formation(spec, eph)
+        formation, formation_columns = _formation(spec, eph)
+        columns.update(formation_columns)
     summary = SummaryPublic(
         samples=int(spec.samples),
         step_s=spec.step_s,
-        access=AccessPublic(**metrics.access_summary(beam.linked, spec.step_s)),
+        access=AccessPublic(
+            **metrics.access_summary(beam.linked, spec.step_s),
+            min_best_elevation_deg=float(np.degrees(access.best_elevation_rad(geo).min())),
+        ),
         handovers=selection.count_handovers(beam.chosen),
         panels=panels,
         battery=battery,
@@ -209,32 +214,41 @@ def _battery(spec: ScenarioSpec, columns: dict[str, np.ndarray]) -> BatteryPubli
 
 
 def _initialisation(spec: ScenarioSpec, eph: Ephemeris) -> InitialisationPublic:
-    if eph.adjustment_m is None or eph.rate_mismatch_rad_s is None:
+    if eph.adjustment_m is None:
         return InitialisationPublic(mode=spec.satellites.initialisation)
+
+    def largest(values: np.ndarray | None) -> float | None:
+        return None if values is None else float(np.abs(values).max())
+
     return InitialisationPublic(
         mode=spec.satellites.initialisation,
         adjustments_m=[float(x) for x in eph.adjustment_m],
-        max_abs_adjustment_m=float(np.abs(eph.adjustment_m).max()),
-        max_rate_mismatch_rad_s=float(np.abs(eph.rate_mismatch_rad_s).max()),
+        max_abs_adjustment_m=largest(eph.adjustment_m),
+        max_rate_mismatch_rad_s=largest(eph.rate_mismatch_rad_s),
+        max_mean_a_residual_m=largest(eph.mean_a_residual_m),
     )
 
 
-def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, np.ndarray]:
-    """Phase spread between neighbours in each plane, the altitude range and the
-    station-keeping estimate over the window, and the phase deviation per sample
-    (satellites that impacted are left out)."""
+def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, dict[str, np.ndarray]]:
+    """Phase spread between neighbours in each plane, departures from the slots, the altitude
+    range and the station-keeping estimate over the window, and the phase and slot deviation
+    series (satellites that impacted are left out)."""
     els = element_set(spec)
     flying = eph.impact_index < 0
     radius = np.linalg.norm(eph.r_km, axis=2)
     altitude = radius[eph.valid] - R_MOON_MEAN_KM
     u = argument_of_latitude_rad(eph.r_km[flying], eph.v_km_s[flying])
     deviation = np.zeros(eph.t_tdb_s.size)
+    slot = np.zeros(eph.t_tdb_s.size)
     by_plane: dict[str, float] = {}
+    slot_by_plane: dict[str, float] = {}
     if flying.sum() >= 2:
         deviation, per_plane = phase_deviation_deg(
             u, els.plane[flying], (els.ta_rad + els.argp_rad)[flying]
         )
         by_plane = {str(p + 1): v for p, v in per_plane.items()}
+        slot, slot_per_plane = slot_deviation_deg(u, els.plane[flying])
+        slot_by_plane = {str(p + 1): v for p, v in slot_per_plane.items()}
     sk = spec.station_keeping
     t = eph.t_tdb_s - eph.t_tdb_s[0]
     dv = np.full(els.count, np.nan)
@@ -259,10 +273,12 @@ def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, np.
         station_keeping=keeping,
         max_phase_deviation_deg=float(deviation.max()),
         max_phase_deviation_deg_by_plane=by_plane,
+        max_slot_deviation_deg=float(slot.max()),
+        max_slot_deviation_deg_by_plane=slot_by_plane,
         min_altitude_km=float(altitude.min()),
         max_altitude_km=float(altitude.max()),
     )
-    return formation, deviation
+    return formation, {series.PHASE_DEVIATION_DEG: deviation, series.SLOT_DEVIATION_DEG: slot}
 
 
 def _windows(

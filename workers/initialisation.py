@@ -1,15 +1,26 @@
-"""Drift-free deployment: initial semi-major axes tuned so that every satellite's mean rate of
-argument of latitude equals the nominal orbit's.
+"""Drift-free deployment: initial osculating elements tuned so that the formation holds.
 
 Under a real lunar field the short-period terms differ with the starting position, so equal
-osculating elements give unequal *mean* motions and the formation disperses. For each
-satellite the osculating a is corrected by secant iterations on
-f(a) = ů(a) − ů_nominal, started from the first-order step δa = −(2/3)(a/n)·f (from
-n ∝ a^(−3/2)), where ů is fitted over a short propagation (``fit_s``, one day by default) with
-the scenario's own force model. The nominal orbit is the first satellite's elements at ν = 0
-(the constellation's reference), so the result does not depend on how satellites are
-batched. Stops when |f| < ``tol_rad_s`` (1e-11 rad/s ≈ 0.001° over 27 days) or after
-``max_iter``. With a point-mass Moon all rates agree already and nothing changes.
+osculating elements give unequal *mean* elements and the formation disperses. Two tunings,
+each changing only the initial osculating a (and, for ``mean_elements``, e and ω), with the
+inclination, node and argument of latitude u held:
+
+* ``mean_elements`` (:func:`mean_elements_states`): each satellite's *mean* semi-major axis
+  and eccentricity vector (e cos ω, e sin ω) — its osculating ones averaged over one nodal
+  period of its own propagation with the scenario's force model — equal the nominal ones.
+  Solved by the fixed-point (Newton with the identity Jacobian, exact to O(J2)) iteration
+  x ← x − (x̄(x) − x_nominal) on x = (a, e cos ω, e sin ω), to |ā − a| < 1 mm. Under J2
+  alone the correction is the first-order short-period term, Δa = (3/2)·J2·R²/a·sin²i·cos 2u₀
+  (Kozai 1959). Every satellite is tuned on its own, so the result does not depend on the
+  batch; equal mean a in every plane gives equal secular rates wherever the field treats the
+  planes alike.
+* ``mean_rate`` (:func:`mean_rate_states`): secant iterations on the initial a so that the
+  mean rate of u, fitted over a short propagation (``fit_s``, one day by default), equals the
+  nominal orbit's (the first satellite's elements at ν = 0). Measured on the study's
+  16-satellite quad layout it tunes in the one-day wobble of each plane's rate, and the planes
+  drift apart over a month (docs/deployment.md).
+
+With a point-mass Moon nothing changes in either.
 """
 
 from __future__ import annotations
@@ -24,18 +35,20 @@ from workers.astro.frames import Frame, rotation_to_icrf
 from workers.astro.propagation import IntegratorSettings, propagate
 from workers.astro.time import SampleGrid
 from workers.mission.constellation import ElementSet
-from workers.mission.formation import mean_rate_rad_s
+from workers.mission.formation import argument_of_latitude_rad, mean_rate_rad_s
 
-__all__ = ["MeanRateResult", "mean_rate_states"]
+__all__ = ["TunedStates", "mean_elements_states", "mean_rate_states"]
 
 
 @dataclass(frozen=True)
-class MeanRateResult:
-    """Adjusted MOON_ICRF states (K, 6), a adjustments (m) and residual rate mismatch (rad/s)."""
+class TunedStates:
+    """Adjusted MOON_ICRF states (K, 6), the initial a adjustments (m), and what the tuning
+    left per satellite, by ``Ephemeris`` field name (``rate_mismatch_rad_s`` for mean_rate,
+    ``mean_a_residual_m`` for mean_elements)."""
 
     states: np.ndarray
     adjustment_m: np.ndarray
-    rate_mismatch_rad_s: np.ndarray
+    residual: dict[str, np.ndarray]
 
 
 def _states(
@@ -59,7 +72,7 @@ def mean_rate_states(
     fit_s: float = 86400.0,
     tol_rad_s: float = 1e-11,
     max_iter: int = 8,
-) -> MeanRateResult:
+) -> TunedStates:
     """Tune the semi-major axes of satellites ``indices`` (0-based) of ``els``."""
     step = 60.0
     fit = SampleGrid(
@@ -104,7 +117,11 @@ def mean_rate_states(
         a1 = a2
         f1 = f0.copy()
         f1[active] = rates(a1[active], idx[active]) - target
-    return MeanRateResult(_states(els, a1, idx, gm_km3_s2, t0), (a1 - els.a_km[idx]) * 1000.0, f1)
+    return TunedStates(
+        _states(els, a1, idx, gm_km3_s2, t0),
+        (a1 - els.a_km[idx]) * 1000.0,
+        {"rate_mismatch_rad_s": f1},
+    )
 
 
 def rates_of(
@@ -119,3 +136,89 @@ def rates_of(
         _states(els, els.a_km, np.arange(els.count), gm, t0), fit, model, settings=settings
     )
     return mean_rate_rad_s(fit.offsets_s, eph.r_km, eph.v_km_s)
+
+
+def _plane_axes(els: ElementSet, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors (n, 3) of the ascending node and of u = 90° of the nominal planes, in
+    the elements' frame."""
+    i, node = els.i_rad[idx], els.raan_rad[idx]
+    n_hat = np.stack([np.cos(node), np.sin(node), np.zeros_like(node)], axis=1)
+    q_hat = np.stack([-np.sin(node) * np.cos(i), np.cos(node) * np.cos(i), np.sin(i)], axis=1)
+    return n_hat, q_hat
+
+
+def _one_period_mean(t_s: np.ndarray, u_rad: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Time averages (n, m) of ``values`` (n, m, N) over each satellite's first nodal period:
+    from t = 0 until its unwrapped u (n, N) has advanced 2π (trapezoid rule, the last interval
+    cut at the interpolated instant)."""
+    out = np.empty(values.shape[:2])
+    for k in range(u_rad.shape[0]):
+        period = float(np.interp(2 * np.pi, u_rad[k] - u_rad[k, 0], t_s))
+        inside = t_s < period
+        t = np.append(t_s[inside], period)
+        for j in range(values.shape[1]):
+            y = np.append(values[k, j, inside], np.interp(period, t_s, values[k, j]))
+            out[k, j] = np.trapezoid(y, t) / period
+    return out
+
+
+def mean_elements_states(
+    els: ElementSet,
+    indices: list[int],
+    grid: SampleGrid,
+    model: ForceModel,
+    gm_km3_s2: float,
+    settings: IntegratorSettings,
+    sample_s: float = 20.0,
+    tol_m: float = 1e-3,
+    max_iter: int = 8,
+) -> TunedStates:
+    """Initial states of satellites ``indices`` (0-based) whose mean a and mean (e cos ω,
+    e sin ω) over one nodal period equal their nominal elements', i, node and u held."""
+    idx = np.asarray(indices)
+    t0 = grid.start_tdb_s
+    rot = rotation_to_icrf(Frame(els.frame), t0)
+    to_icrf = rot.matrix if rot.matrix.ndim == 2 else rot.matrix[0]
+    u0 = (els.argp_rad + els.ta_rad)[idx]
+    n_hat, q_hat = _plane_axes(els, idx)
+    period_s = float(2 * np.pi * np.sqrt(els.a_km[idx].max() ** 3 / gm_km3_s2))
+    fit = SampleGrid(grid.start_utc, sample_s, int(1.1 * period_s // sample_s) + 2)
+
+    def states(x: np.ndarray) -> np.ndarray:
+        e = np.hypot(x[:, 1], x[:, 2])
+        argp = np.arctan2(x[:, 2], x[:, 1])
+        r, v = cartesian_from_elements(
+            x[:, 0], e, els.i_rad[idx], els.raan_rad[idx], argp, u0 - argp, gm_km3_s2
+        )
+        return np.hstack([r @ to_icrf.T, v @ to_icrf.T])
+
+    def means(x: np.ndarray) -> np.ndarray:
+        eph = propagate(states(x), fit, model, settings=settings)
+        r, v = eph.r_km @ to_icrf, eph.v_km_s @ to_icrf  # back to the elements' frame
+        radius = np.linalg.norm(r, axis=2, keepdims=True)
+        v2 = np.sum(v * v, axis=2, keepdims=True)
+        a = 1.0 / (2.0 / radius[..., 0] - v2[..., 0] / gm_km3_s2)
+        e_vec = ((v2 - gm_km3_s2 / radius) * r - np.sum(r * v, axis=2, keepdims=True) * v) / (
+            gm_km3_s2
+        )
+        ex = np.einsum("kni,ki->kn", e_vec, n_hat)
+        ey = np.einsum("kni,ki->kn", e_vec, q_hat)
+        u = np.unwrap(argument_of_latitude_rad(r, v), axis=1)
+        return _one_period_mean(fit.offsets_s, u, np.stack([a, ex, ey], axis=1))
+
+    nominal_e, nominal_w = els.e[idx], els.argp_rad[idx]
+    target = np.stack(
+        [els.a_km[idx], nominal_e * np.cos(nominal_w), nominal_e * np.sin(nominal_w)], axis=1
+    )
+    x = target.copy()
+    error = means(x) - target
+    for _ in range(max_iter):
+        if np.abs(error[:, 0]).max() * 1000.0 < tol_m:
+            break
+        x = x - error
+        error = means(x) - target
+    return TunedStates(
+        states(x),
+        (x[:, 0] - els.a_km[idx]) * 1000.0,
+        {"mean_a_residual_m": np.abs(error[:, 0]) * 1000.0},
+    )

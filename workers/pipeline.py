@@ -106,10 +106,11 @@ def _ephemeris_of(
 ) -> Ephemeris:
     if spec.satellites.oem is not None:
         return oem_batch(spec, indices, progress)
-    if spec.satellites.initialisation == "mean_rate":
-        from workers.initialisation import mean_rate_states
+    if spec.satellites.initialisation != "osculating":
+        from workers.initialisation import mean_elements_states, mean_rate_states
 
-        tuned = mean_rate_states(
+        tune = {"mean_rate": mean_rate_states, "mean_elements": mean_elements_states}
+        tuned = tune[spec.satellites.initialisation](
             element_set(spec),
             indices,
             grid_of(spec),
@@ -124,9 +125,7 @@ def _ephemeris_of(
             settings=integrator_of(spec, threads),
             progress=progress,
         )
-        return replace(
-            eph, adjustment_m=tuned.adjustment_m, rate_mismatch_rad_s=tuned.rate_mismatch_rad_s
-        )
+        return replace(eph, adjustment_m=tuned.adjustment_m, **tuned.residual)
     states = satellite_states(spec)[indices]
     return propagate(
         states,

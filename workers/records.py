@@ -15,13 +15,16 @@ import numpy as np
 
 from workers.astro.propagation import Ephemeris
 
-__all__ = ["SatelliteRecord", "ephemeris_from_rows", "records_of"]
+__all__ = ["TUNING_FIELDS", "SatelliteRecord", "ephemeris_from_rows", "records_of"]
+
+# What a tuned deployment reports per satellite (``Ephemeris`` fields, record ``meta`` keys).
+TUNING_FIELDS = ("adjustment_m", "rate_mismatch_rad_s", "mean_a_residual_m")
 
 
 @dataclass(frozen=True)
 class SatelliteRecord:
     """One satellite's states (N, 6) in km and km/s, first impacted sample (−1 if none), and
-    what its propagation reported besides (``adjustment_m``, ``rate_mismatch_rad_s``)."""
+    what its deployment reported besides (``TUNING_FIELDS``)."""
 
     states: np.ndarray
     impact_index: int
@@ -35,33 +38,29 @@ class _RecordLike(Protocol):
 
 
 def records_of(eph: Ephemeris) -> list[SatelliteRecord]:
-    out = []
-    for j in range(eph.r_km.shape[0]):
-        meta = None
-        if eph.adjustment_m is not None and eph.rate_mismatch_rad_s is not None:
-            meta = {
-                "adjustment_m": float(eph.adjustment_m[j]),
-                "rate_mismatch_rad_s": float(eph.rate_mismatch_rad_s[j]),
-            }
-        out.append(
-            SatelliteRecord(np.hstack([eph.r_km[j], eph.v_km_s[j]]), int(eph.impact_index[j]), meta)
+    tuned = {f: getattr(eph, f) for f in TUNING_FIELDS if getattr(eph, f) is not None}
+    return [
+        SatelliteRecord(
+            np.hstack([eph.r_km[j], eph.v_km_s[j]]),
+            int(eph.impact_index[j]),
+            {f: float(values[j]) for f, values in tuned.items()} or None,
         )
-    return out
+        for j in range(eph.r_km.shape[0])
+    ]
 
 
 def ephemeris_from_rows(t_tdb_s: np.ndarray, rows: Sequence[_RecordLike]) -> Ephemeris:
-    """One Ephemeris from per-satellite records (anything with states, impact_index, meta)."""
+    """One Ephemeris from per-satellite records (anything with states, impact_index, meta);
+    a tuning field is kept when every record has it."""
     states = np.stack([r.states for r in rows])
-    metas = [r.meta for r in rows]
-    tuned = [m for m in metas if m is not None]
-    complete = len(tuned) == len(metas)
+    metas = [r.meta or {} for r in rows]
+    tuned = {
+        f: np.array([m[f] for m in metas]) for f in TUNING_FIELDS if all(f in m for m in metas)
+    }
     return Ephemeris(
         t_tdb_s,
         states[:, :, :3],
         states[:, :, 3:],
         np.array([r.impact_index for r in rows], dtype=np.int64),
-        adjustment_m=np.array([m["adjustment_m"] for m in tuned]) if complete else None,
-        rate_mismatch_rad_s=(
-            np.array([m["rate_mismatch_rad_s"] for m in tuned]) if complete else None
-        ),
+        **tuned,
     )

@@ -267,21 +267,28 @@ def test_cancelling_the_producer_of_a_shared_batch_does_not_stop_it(client, sett
     assert len(starts(trace, "propagate")) == 1  # the shared batch ran once, to its end
 
 
-def test_drift_free_scenario_reports_its_adjustments_and_formation(client, settings):
+@pytest.mark.parametrize("mode", ["mean_rate", "mean_elements"])
+def test_drift_free_scenario_reports_its_adjustments_and_formation(client, settings, mode):
     body = small_scenario()
-    body["overrides"]["satellites"]["initialisation"] = "mean_rate"
+    body["overrides"]["satellites"]["initialisation"] = mode
     body["overrides"]["satellites"]["constellation"]["raan_deg"] = [0.0]
     sid = client.post("/v1/scenarios", json=body).json()["id"]
     run_until_idle(settings)
     summary = client.get(f"/v1/scenarios/{sid}/summary").json()
     init = summary["initialisation"]
-    assert init["mode"] == "mean_rate" and len(init["adjustments_m"]) == 4
-    assert init["adjustments_m"][0] == 0.0 and init["max_rate_mismatch_rad_s"] < 1e-11
+    assert init["mode"] == mode and len(init["adjustments_m"]) == 4
+    if mode == "mean_rate":  # the first satellite is the reference orbit
+        assert init["adjustments_m"][0] == 0.0 and init["max_rate_mismatch_rad_s"] < 1e-11
+    else:
+        assert init["max_mean_a_residual_m"] < 1e-3 and "max_rate_mismatch_rad_s" not in init
     formation = summary["formation"]
     assert set(formation["max_phase_deviation_deg_by_plane"]) == {"1"}
+    assert set(formation["max_slot_deviation_deg_by_plane"]) == {"1"}
     assert 0.0 < formation["min_altitude_km"] < formation["max_altitude_km"] < 200.0
-    series = client.get(f"/v1/scenarios/{sid}/timeseries", params={"fields": "phase_deviation_deg"})
-    assert len(series.json()["phase_deviation_deg"]) == 120
+    assert summary["access"]["min_best_elevation_deg"] > -90.0
+    fields = "phase_deviation_deg,slot_deviation_deg"
+    series = client.get(f"/v1/scenarios/{sid}/timeseries", params={"fields": fields}).json()
+    assert len(series["phase_deviation_deg"]) == len(series["slot_deviation_deg"]) == 120
 
 
 def test_station_keeping_estimate_follows_its_first_order_model(client, settings):

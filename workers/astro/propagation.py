@@ -66,9 +66,11 @@ class Ephemeris:
     impact_index: np.ndarray
     frame: Frame = Frame.MOON_ICRF
     # Set when the initial states were tuned (workers.initialisation): per satellite, the
-    # semi-major-axis change (m) and the residual mean-rate mismatch (rad/s).
+    # semi-major-axis change (m) and what the tuning left: the mean-rate mismatch (rad/s,
+    # mean_rate) or the mean semi-major-axis error (m, mean_elements).
     adjustment_m: np.ndarray | None = None
     rate_mismatch_rad_s: np.ndarray | None = None
+    mean_a_residual_m: np.ndarray | None = None
 
     @property
     def valid(self) -> np.ndarray:

@@ -15,7 +15,14 @@ import numpy as np
 
 from workers.astro.site import Topocentric
 
-__all__ = ["AccessGeometry", "Window", "geometry", "terrain_horizon_rad", "windows"]
+__all__ = [
+    "AccessGeometry",
+    "Window",
+    "best_elevation_rad",
+    "geometry",
+    "terrain_horizon_rad",
+    "windows",
+]
 
 
 @dataclass(frozen=True)
@@ -27,6 +34,7 @@ class AccessGeometry:
     elevation_rad: np.ndarray
     azimuth_rad: np.ndarray
     visible: np.ndarray
+    clear: np.ndarray  # flying and above the terrain horizon (the elevation mask aside)
 
 
 @dataclass(frozen=True)
@@ -71,10 +79,18 @@ def geometry(
         np.arctan2(np.einsum("knj,nj->kn", d, site.east), np.einsum("knj,nj->kn", d, site.north)),
         2 * np.pi,
     )
-    visible = (elevation >= mask_rad) & valid
+    clear = valid.copy()
     if horizon is not None:
-        visible &= elevation >= terrain_horizon_rad(azimuth, *horizon)
-    return AccessGeometry(range_km, elevation, azimuth, visible)
+        clear &= elevation >= terrain_horizon_rad(azimuth, *horizon)
+    visible = clear & (elevation >= mask_rad)
+    return AccessGeometry(range_km, elevation, azimuth, visible, clear)
+
+
+def best_elevation_rad(geo: AccessGeometry) -> np.ndarray:
+    """Per sample (N,), the highest elevation of a flying satellite clear of the terrain
+    horizon, −π/2 when there is none: the largest elevation mask under which that sample
+    still has a satellite in view. Its minimum over the samples is the access margin."""
+    return np.where(geo.clear, geo.elevation_rad, -np.pi / 2).max(axis=0, initial=-np.pi / 2)
 
 
 def windows(visible: np.ndarray, elevation_rad: np.ndarray) -> list[Window]:

@@ -1,4 +1,5 @@
-"""Formation geometry: argument of latitude, mean rates, phase spread between neighbours.
+"""Formation geometry: argument of latitude, mean rates, phase spread between neighbours,
+and each satellite's departure from its slot.
 
 The argument of latitude is u = atan2(r·(ĥ × n̂), r·n̂), with ĥ the orbit normal and n̂ the
 ascending node (ẑ × ĥ, normalised) of the osculating orbit at each instant; its mean rate is
@@ -14,6 +15,7 @@ __all__ = [
     "mean_rate_of_u_rad_s",
     "mean_rate_rad_s",
     "phase_deviation_deg",
+    "slot_deviation_deg",
 ]
 
 
@@ -64,3 +66,16 @@ def phase_deviation_deg(
         per_sample = np.maximum(per_sample, worst)
         per_plane[int(p)] = float(worst.max())
     return per_sample, per_plane
+
+
+def slot_deviation_deg(u_rad: np.ndarray, plane: np.ndarray) -> tuple[np.ndarray, dict[int, float]]:
+    """Largest departure of a satellite from its slot, per sample (max over satellites) and per
+    plane (max over its satellites and time), degrees. A satellite's slot advances with the
+    whole constellation: its departure is Δu_k(t) − mean_j Δu_j(t), Δu = u(t) − u(0) unwrapped,
+    for (K, N) arguments of latitude ``u_rad``. Unlike the neighbour spacing this sees planes
+    drifting against each other, which is what breaks a sparse layout's coverage."""
+    advance = np.unwrap(u_rad, axis=-1)
+    advance -= advance[:, :1]
+    departure = np.degrees(np.abs(advance - advance.mean(axis=0)))
+    per_plane = {int(p): float(departure[plane == p].max()) for p in np.unique(plane)}
+    return departure.max(axis=0), per_plane

@@ -9,6 +9,7 @@ __all__ = [
     "PHASE_DEVIATION_DEG",
     "RANGE_KM",
     "SELECTED_SATELLITE",
+    "SLOT_DEVIATION_DEG",
     "SOC",
     "VISIBLE_COUNT",
     "efficiency",
@@ -22,6 +23,7 @@ ELEVATION_DEG = "elevation_deg"  # of the beaming satellite
 VISIBLE_COUNT = "visible_count"  # satellites above the masks
 SOC = "soc"  # rover battery state of charge, fraction 0…1
 PHASE_DEVIATION_DEG = "phase_deviation_deg"  # worst neighbour-spacing error, any plane
+SLOT_DEVIATION_DEG = "slot_deviation_deg"  # worst departure of a satellite from its slot
 
 
 def harvested_power(panel: str) -> str:

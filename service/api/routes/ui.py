@@ -64,11 +64,14 @@ def index(store: StoreDep, principal: PrincipalDep) -> HTMLResponse:
 
 def _summary_table(summary: SummaryPublic) -> str:
     a = summary.access
+    margin = a.min_best_elevation_deg
     head = (
         f"<table id=access><tr><th>samples</th><th>access rate</th><th>LoS loss (min)</th>"
-        f"<th>longest outage (min)</th><th>handovers</th></tr><tr><td>{summary.samples}"
+        f"<th>longest outage (min)</th><th>handovers</th><th>margin: lowest best elevation "
+        f"(°)</th></tr><tr><td>{summary.samples}"
         f"</td><td>{a.access_rate:.4f}</td><td>{a.los_loss_minutes:.0f}</td>"
-        f"<td>{a.longest_outage_minutes:.0f}</td><td>{summary.handovers}</td></tr>"
+        f"<td>{a.longest_outage_minutes:.0f}</td><td>{summary.handovers}</td>"
+        f"<td>{'–' if margin is None else f'{margin:.2f}'}</td></tr>"
         "</table>"
     )
     rows = "".join(

@@ -3,7 +3,7 @@ import pytest
 
 from workers.astro.constants import R_MOON_MEAN_KM
 from workers.astro.site import Topocentric
-from workers.mission.access import geometry, windows
+from workers.mission.access import best_elevation_rad, geometry, windows
 
 DEG = np.pi / 180
 
@@ -51,3 +51,39 @@ def test_terrain_mask_blocks_low_satellites_in_its_sector():
     horizon = (np.radians([0, 90, 180, 270]), np.radians([30, 0, 0, 0]))
     geo = geometry(np.array([[north], [south]]), np.ones((2, 1), bool), site, 0.0, horizon)
     assert geo.visible[:, 0].tolist() == [False, True]
+
+
+def _seen_at(elevation_deg: np.ndarray, azimuth_deg: float, range_km: float = 500.0):
+    """(K, N, 3) positions seen from the pole site at the given elevations (K, N)."""
+    site = _site_at_origin_pole(elevation_deg.shape[1])
+    el, az = np.radians(elevation_deg), np.radians(azimuth_deg)
+    d = range_km * (
+        np.cos(el)[..., None] * (np.cos(az) * site.north + np.sin(az) * site.east)[None]
+        + np.sin(el)[..., None] * site.up[None]
+    )
+    return site.r_km[None] + d, site
+
+
+def test_the_access_margin_is_the_lowest_best_elevation():
+    # Two satellites over four samples; the best elevations are 30, 12, 7.5 and 40°, so the
+    # margin is 7.5°: continuous under any mask up to 7.5° and not above.
+    elevations = np.array([[30.0, 12.0, -20.0, 40.0], [10.0, -5.0, 7.5, 15.0]])
+    sats, site = _seen_at(elevations, 45.0)
+    geo = geometry(sats, np.ones((2, 4), bool), site, 0.0)
+    best = np.degrees(best_elevation_rad(geo))
+    assert best == pytest.approx([30.0, 12.0, 7.5, 40.0])
+    for mask_deg, continuous in ((7.4, True), (7.6, False)):
+        masked = geometry(sats, np.ones((2, 4), bool), site, np.radians(mask_deg))
+        assert masked.visible.any(axis=0).all() == continuous
+
+
+def test_the_margin_is_negative_without_continuous_access_and_skips_blocked_satellites():
+    elevations = np.array([[20.0, -3.0], [25.0, -8.0]])
+    sats, site = _seen_at(elevations, 90.0)
+    flying = np.array([[True, True], [False, True]])  # the second has impacted at sample 0
+    geo = geometry(sats, flying, site, 0.0)
+    assert np.degrees(best_elevation_rad(geo)) == pytest.approx([20.0, -3.0])
+    # A 30° wall towards the east hides both: no satellite is clear, the margin is −90°.
+    wall = (np.radians([0.0, 180.0]), np.radians([30.0, 30.0]))
+    walled = geometry(sats, flying, site, 0.0, wall)
+    assert np.degrees(best_elevation_rad(walled)) == pytest.approx([-90.0, -90.0])
