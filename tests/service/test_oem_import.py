@@ -39,6 +39,8 @@ def test_uploaded_oem_round_trips_and_reproduces_the_summary(client, settings):
         assert np.abs(np.array(a["r_km"]) - np.array(b["r_km"])).max() < MM_KM
     s1 = client.get(f"/v1/scenarios/{original}/summary").json()
     s2 = client.get(f"/v1/scenarios/{uploaded}/summary").json()
+    margin = s1["access"].pop("min_best_elevation_deg")  # from mm-level interpolated states
+    assert s2["access"].pop("min_best_elevation_deg") == pytest.approx(margin, abs=1e-6)
     assert s1["access"] == s2["access"] and s1["handovers"] == s2["handovers"]
     assert s2["panels"]["tracking"]["mean_harvested_power_w"] == pytest.approx(
         s1["panels"]["tracking"]["mean_harvested_power_w"], rel=1e-9
