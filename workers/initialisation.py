@@ -57,9 +57,14 @@ def _states(
     r, v = cartesian_from_elements(
         a_km, els.e[idx], els.i_rad[idx], els.raan_rad[idx], els.argp_rad[idx], els.ta_rad[idx], gm
     )
-    rot = rotation_to_icrf(Frame(els.frame), t0_tdb_s)
-    matrix = rot.matrix if rot.matrix.ndim == 2 else rot.matrix[0]
+    matrix = _to_icrf(els, t0_tdb_s)
     return np.hstack([r @ matrix.T, v @ matrix.T])
+
+
+def _to_icrf(els: ElementSet, t0_tdb_s: float) -> np.ndarray:
+    """The (3, 3) rotation from the elements' frame to MOON_ICRF at the epoch."""
+    rot = rotation_to_icrf(Frame(els.frame), t0_tdb_s)
+    return rot.matrix if rot.matrix.ndim == 2 else rot.matrix[0]
 
 
 def mean_rate_states(
@@ -176,9 +181,7 @@ def mean_elements_states(
     """Initial states of satellites ``indices`` (0-based) whose mean a and mean (e cos ω,
     e sin ω) over one nodal period equal their nominal elements', i, node and u held."""
     idx = np.asarray(indices)
-    t0 = grid.start_tdb_s
-    rot = rotation_to_icrf(Frame(els.frame), t0)
-    to_icrf = rot.matrix if rot.matrix.ndim == 2 else rot.matrix[0]
+    to_icrf = _to_icrf(els, grid.start_tdb_s)
     u0 = (els.argp_rad + els.ta_rad)[idx]
     n_hat, q_hat = _plane_axes(els, idx)
     period_s = float(2 * np.pi * np.sqrt(els.a_km[idx].max() ** 3 / gm_km3_s2))
