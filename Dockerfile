@@ -18,9 +18,9 @@ COPY migrations ./migrations
 RUN pip install .
 
 USER lunarbeam
-# Warm the numba cache: a two-sample scenario compiles every kernel once, into the image.
-RUN echo '{"preset": "paper-40-quad", "overrides": {"samples": 2}}' > /tmp/warm.json \
-    && lunarbeam run /tmp/warm.json --json > /dev/null && rm /tmp/warm.json
+# Compile every numba kernel once, into the image: containers of this image (the service and
+# `lunarbeam worker` alike) load them instead of compiling.
+RUN lunarbeam compile
 
 VOLUME ["/data"]
 EXPOSE 8000

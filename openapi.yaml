@@ -870,7 +870,11 @@ paths:
       tags:
       - operations
       summary: Readyz
-      description: The database answers and its schema is at the latest migration.
+      description: 'The database answers and its schema is at the latest migration. ``kernels`` says
+
+        whether this machine''s kernel cache holds the compiled numerical kernels of this version
+
+        (``compiling`` until the workers have compiled them: the first scenarios wait for it).'
       operationId: readyz_readyz_get
       responses:
         '200':

@@ -236,6 +236,14 @@ def cmd_serve(args: argparse.Namespace) -> None:
             engine.stop()
 
 
+def cmd_compile(args: argparse.Namespace) -> None:
+    from workers.kernel_cache import compiled_marker
+    from workers.warmup import compile_kernels
+
+    seconds = compile_kernels()
+    print(f"numerical kernels ready in {seconds:.1f} s ({compiled_marker().parent})")
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="lunarbeam", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -253,6 +261,9 @@ def main(argv: list[str] | None = None) -> None:
         "dispatch", help="the dispatcher alone (on LUNARBEAM_CLUSTER, or an embedded cluster)"
     ).set_defaults(func=cmd_dispatch)
     sub.add_parser("migrate", help="upgrade the database schema").set_defaults(func=cmd_migrate)
+    sub.add_parser(
+        "compile", help="compile the numerical kernels into the kernel cache (install step)"
+    ).set_defaults(func=cmd_compile)
     sub.add_parser("presets", help="list the presets").set_defaults(func=cmd_presets)
     keys = sub.add_parser("keys", help="API keys (LUNARBEAM_AUTH=required)")
     keys_sub = keys.add_subparsers(dest="action", required=True)

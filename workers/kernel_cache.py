@@ -16,7 +16,7 @@ import os
 import sys
 from pathlib import Path
 
-__all__ = ["configure_kernel_cache"]
+__all__ = ["compiled_marker", "configure_kernel_cache", "kernels_compiled"]
 
 
 def configure_kernel_cache() -> Path:
@@ -33,3 +33,14 @@ def configure_kernel_cache() -> Path:
     if "numba" in sys.modules:  # imported before us: set its configuration directly
         sys.modules["numba"].config.CACHE_DIR = str(folder)
     return folder
+
+
+def compiled_marker() -> Path:
+    """The file ``workers.warmup.compile_kernels`` writes into the current folder once every
+    kernel is in it."""
+    return Path(os.environ["NUMBA_CACHE_DIR"]) / "compiled.json"
+
+
+def kernels_compiled() -> bool:
+    """Whether the current kernel cache folder holds every kernel (no numba import)."""
+    return compiled_marker().is_file()

@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from typing import Any
 
 from sqlalchemy.exc import OperationalError
 
@@ -18,6 +19,7 @@ from service.engine.cluster import Cluster, open_cluster
 from service.engine.dispatcher import Dispatcher
 from service.settings import Settings
 from service.store import Store
+from workers.kernel_cache import kernels_compiled
 
 __all__ = ["Engine"]
 
@@ -72,7 +74,22 @@ class Engine:
 
     def _connect(self) -> None:
         self.cluster = open_cluster(self.settings, processes=self.processes)
+        self._compile_on_workers(self.cluster.client)
         self.dispatcher = Dispatcher(self.settings, self.store, self.cluster.client)
+
+    @staticmethod
+    def _compile_on_workers(client: Any) -> None:
+        """Every worker, now and joining later, compiles the kernels in the background if its
+        cache folder lacks them (``workers.warmup.CompileKernels``)."""
+        from workers.warmup import CompileKernels
+
+        if not kernels_compiled():
+            log.warning(
+                "the numerical kernels of this version are not compiled on this machine yet: "
+                "the workers compile them now (about a minute; /readyz says kernels: "
+                "compiling); `lunarbeam compile` at install avoids the wait"
+            )
+        client.register_plugin(CompileKernels())
 
     def _run(self) -> None:
         backoff = 0.5

@@ -135,6 +135,6 @@ def test_presets_are_full_specs(client):
 
 def test_health_readiness_and_metrics(client):
     assert client.get("/healthz").json() == {"status": "ok"}
-    assert client.get("/readyz").json() == {"status": "ready"}
+    assert client.get("/readyz").json()["status"] == "ready"
     text = client.get("/metrics").text
     assert "lunarbeam_http_requests_total" in text and "lunarbeam_queue_depth" in text

@@ -1,0 +1,32 @@
+"""Compiling the kernels ahead: every kernel is reached and the folder marked compiled."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+WORKERS = Path(__file__).resolve().parents[2] / "workers"
+
+
+def _kernels() -> set[str]:
+    """module.function of every ``@njit`` function under workers/."""
+    found = set()
+    for path in WORKERS.rglob("*.py"):
+        for name in re.findall(r"@njit\([^)]*\)\s*\ndef (\w+)", path.read_text()):
+            found.add(f"{path.stem}.{name}")
+    return found
+
+
+@pytest.mark.slow
+def test_compile_reaches_every_kernel(tmp_path):
+    env = {**os.environ, "LUNARBEAM_NUMBA_CACHE_BASE": str(tmp_path)}
+    subprocess.run([sys.executable, "-m", "service.cli", "compile"], env=env, check=True)
+    (folder,) = tmp_path.iterdir()
+    assert (folder / "compiled.json").is_file()
+    cached = {re.sub(r"-\d+\.py\d+\.nbi$", "", p.name) for p in folder.rglob("*.nbi")}
+    assert _kernels() <= cached, _kernels() - cached

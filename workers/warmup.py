@@ -1,0 +1,89 @@
+"""Compile every numerical kernel once, so that no scenario waits for numba.
+
+numba compiles a kernel on its first call and keeps the machine code in the kernel cache
+folder (``workers.kernel_cache``); a process that finds it there loads it in a fraction of a
+second. :func:`compile_kernels` runs two tiny scenarios that reach every compiled kernel (the
+batched and the single-satellite harmonics, every force term, selection, the battery) and
+then writes a marker in the folder. It runs at install (``make``'s install step, ``lunarbeam
+compile``, the Docker build) and, as the :class:`CompileKernels` worker plugin, on every Dask
+worker that joins with a folder not yet compiled (in a background thread: the worker stays
+responsive, and a task that arrives meanwhile waits for the same compilation).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import threading
+import time
+from datetime import UTC, datetime
+from typing import Any
+
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from service.spec import ScenarioSpec
+from workers.kernel_cache import compiled_marker, kernels_compiled
+from workers.satellites import SOFTWARE_VERSION
+
+__all__ = ["CompileKernels", "compile_kernels"]
+
+log = logging.getLogger("lunarbeam.worker")
+
+_TINY = {
+    "samples": 3,
+    "force_model": {
+        "gravity": {"degree": 4, "order": 4},
+        "srp": {"enabled": True},
+        "albedo": {"enabled": True},
+    },
+}
+
+
+def _tiny_specs() -> list[ScenarioSpec]:
+    from service.presets import preset_body
+
+    four = preset_body("paper-40-quad")
+    four["satellites"]["constellation"].update(count=4, ta_step_deg=90.0)
+    four["battery"] = {"load_w": 100.0, "capacity_wh": 1000.0}
+    single = preset_body("paper-single-sat")
+    return [ScenarioSpec.model_validate({**body, **_TINY}) for body in (four, single)]
+
+
+def compile_kernels() -> float:
+    """Run the tiny scenarios (compiling what the cache folder lacks) and write the marker;
+    returns the seconds it took."""
+    from workers.pipeline import run_scenario
+
+    start = time.perf_counter()
+    for spec in _tiny_specs():
+        run_scenario(spec)
+    seconds = time.perf_counter() - start
+    compiled_marker().parent.mkdir(parents=True, exist_ok=True)
+    compiled_marker().write_text(
+        json.dumps(
+            {
+                "software": SOFTWARE_VERSION,
+                "seconds": round(seconds, 1),
+                "at": datetime.now(UTC).isoformat(timespec="seconds"),
+            }
+        )
+    )
+    return seconds
+
+
+class CompileKernels(WorkerPlugin):
+    """On each worker that joins: compile the kernels in the background unless its kernel
+    cache folder is compiled already."""
+
+    name = "lunarbeam-compile-kernels"
+
+    def setup(self, worker: Any) -> None:
+        if kernels_compiled():
+            return
+        threading.Thread(target=_compile_logged, name=self.name, daemon=True).start()
+
+
+def _compile_logged() -> None:
+    log.warning("compiling the numerical kernels (first start of this version), about a minute")
+    seconds = compile_kernels()
+    log.warning("numerical kernels compiled in %.0f s", seconds)
