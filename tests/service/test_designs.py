@@ -43,3 +43,24 @@ def test_bad_design_requests_are_422_naming_the_field(client):
         r = client.post("/v1/designs", json={**REQUEST, **patch})
         assert r.status_code == 422, patch
         assert needle in r.json()["detail"], r.json()["detail"]
+
+
+def test_a_margin_requirement_asks_for_continuous_access_under_that_mask():
+    from service.designs import Requirement, chosen_k, meets
+
+    rows = [
+        (8, "succeeded", {"access_rate": 0.97, "min_best_elevation_deg": -3.0}),
+        (9, "succeeded", {"access_rate": 1.0, "min_best_elevation_deg": 2.5}),
+        (10, "succeeded", {"access_rate": 1.0, "min_best_elevation_deg": 5.2}),
+    ]
+    assert chosen_k(rows, Requirement()) == 9
+    five = Requirement(min_best_elevation_deg=5.0)
+    assert chosen_k(rows, five) == 10
+    assert not meets({"access_rate": 1.0}, five)  # a result stored before margins existed
+
+
+def test_designs_deploy_drift_free_by_default():
+    from service.designs import DesignRequest, design_bodies
+
+    ((_, body),) = design_bodies(DesignRequest(planes_raan_deg=[0.0], k_min=4, k_max=4))
+    assert body["satellites"]["initialisation"] == "mean_elements"
