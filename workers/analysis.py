@@ -74,12 +74,9 @@ class _Beaming:
 def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
     """Access, selection, link and metrics for a propagated scenario (numpy, no I/O)."""
     surface, horizon = _site(spec)
+    site = surface.in_icrf(eph.t_tdb_s)
     geo = access.geometry(
-        eph.r_km,
-        eph.valid,
-        surface.in_icrf(eph.t_tdb_s),
-        np.deg2rad(spec.site.elevation_mask_deg),
-        horizon,
+        eph.r_km, eph.valid, site, np.deg2rad(spec.site.elevation_mask_deg), horizon
     )
     params = link_parameters(spec)
     score_of = _selection_score(spec, params)
@@ -115,7 +112,7 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
         eph.t_tdb_s,
         eph.r_km,
         eph.v_km_s,
-        surface,
+        site,
         np.deg2rad(spec.site.elevation_mask_deg),
         horizon,
     )

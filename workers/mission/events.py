@@ -8,13 +8,16 @@ does; the instants here say *when* between two samples a satellite rose, set or 
   r(s) = h₀₀ r_j + h₁₀ h v_j + h₀₁ r_{j+1} + h₁₁ h v_{j+1}, with h₀₀ = 2s³ − 3s² + 1,
   h₁₀ = s³ − 2s² + s, h₀₁ = −2s³ + 3s², h₁₁ = s³ − s². Its error is about a ω⁴ h⁴ / 384
   (a few cm for h = 60 s in low lunar orbit, a ≈ 1840 km, ω ≈ 2π / 2 h).
-* The site and its axes at the instant itself (the Moon's orientation from DE440).
+* The site and its axes between samples: linear between their values at the samples (the
+  Moon turns 1.6e-4 rad in 60 s, so the chord is off the arc by R·θ²/8 ≈ 6 mm, a few
+  microseconds of satellite motion).
 * Clearance c(t) = ε(t) − max(mask, horizon(A(t))) (rad): visible where c ≥ 0. A rise or set
   is the root of c bracketed by two samples of opposite visibility; a handover from a to b is
   a's set if a set in the step, else the instant b's selection score passed a's (or b's rise,
   if b rose already ahead), else — when the rule's dwell time held the link — the sample at
   which the rule switched.
-* Roots by bisection, vectorised over all events, to ``TOLERANCE_S``.
+* Roots by safeguarded false position (``_bisect``), vectorised over all events, to
+  ``TOLERANCE_S``.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workers.astro.site import Site
+from workers.astro.site import Topocentric
 from workers.mission.access import terrain_horizon_rad
 
 __all__ = [
@@ -45,13 +48,14 @@ Score = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (range_km, elevation_r
 @dataclass(frozen=True)
 class EventGeometry:
     """What the look angles at any instant need: the sample times (TDB s), the satellites'
-    (K, N, 3) positions (km) and velocities (km/s) in MOON_ICRF, the site, the elevation mask
-    (rad) and the terrain horizon table (azimuths, elevations in rad) if any."""
+    (K, N, 3) positions (km) and velocities (km/s) in MOON_ICRF, the site and its axes at the
+    samples, the elevation mask (rad) and the terrain horizon table (azimuths, elevations in
+    rad) if any."""
 
     t_tdb_s: np.ndarray
     r_km: np.ndarray
     v_km_s: np.ndarray
-    site: Site
+    site: Topocentric
     mask_rad: float
     horizon: tuple[np.ndarray, np.ndarray] | None = None
 
@@ -81,36 +85,65 @@ class EventGeometry:
             + (-2 * s**3 + 3 * s**2) * r1
             + (s**3 - s**2) * h * v1
         )
-        topo = self.site.in_icrf(t)
-        d = r - topo.r_km
+        site_r, up, east, north = (
+            (1.0 - s) * values[j] + s * values[j + 1]
+            for values in (self.site.r_km, self.site.up, self.site.east, self.site.north)
+        )
+        d = r - site_r
         range_km = np.linalg.norm(d, axis=1)
-        elevation = np.arcsin(np.clip(np.einsum("nj,nj->n", d, topo.up) / range_km, -1.0, 1.0))
+        elevation = np.arcsin(np.clip(np.einsum("nj,nj->n", d, up) / range_km, -1.0, 1.0))
         azimuth = np.mod(
-            np.arctan2(np.einsum("nj,nj->n", d, topo.east), np.einsum("nj,nj->n", d, topo.north)),
+            np.arctan2(np.einsum("nj,nj->n", d, east), np.einsum("nj,nj->n", d, north)),
             2 * np.pi,
         )
         return elevation, azimuth, range_km
 
 
-def _bisect(g: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+def _bisect(
+    g: Callable[[np.ndarray, np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray
+) -> np.ndarray:
     """Where g changes sign in each [lo, hi] (g(lo) and g(hi) of opposite signs), to within
-    ``TOLERANCE_S``."""
+    ``TOLERANCE_S``, vectorised over the brackets: ``g(x, i)`` is g of brackets ``i`` at ``x``.
+
+    Each round takes, for every bracket still wider than the tolerance, the false-position
+    estimate x = hi − g(hi)·(hi − lo)/(g(hi) − g(lo)) (the midpoint instead for a bracket the
+    last round shrank by less than half) and evaluates g at x ∓ TOLERANCE_S/2: on a smooth g
+    the root falls between the two, closing the bracket in one or two rounds (2–4 evaluations
+    against the 16 of bisection over a 60-s step), and a bracket still open shrinks at least
+    to half every second round, as bisection does."""
     lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
     if lo.size == 0:
         return lo
-    side = g(lo) >= 0
-    width = float(np.max(hi - lo))
-    for _ in range(max(1, math.ceil(math.log2(max(width, TOLERANCE_S) / TOLERANCE_S)))):
-        mid = 0.5 * (lo + hi)
-        same = (g(mid) >= 0) == side
-        lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+    every = np.arange(lo.size)
+    g_lo, g_hi = g(lo, every), g(hi, every)
+    side = g_lo >= 0
+    halve = np.zeros(lo.size, dtype=bool)
+    half_tol = 0.5 * TOLERANCE_S
+    for _ in range(2 * math.ceil(math.log2(max(float(np.max(hi - lo)), 1.0) / TOLERANCE_S)) + 2):
+        i = np.flatnonzero(hi - lo > TOLERANCE_S)
+        if i.size == 0:
+            break
+        l0, h0, gl, gh = lo[i], hi[i], g_lo[i], g_hi[i]
+        width, denom = h0 - l0, gh - gl
+        secant = h0 - gh * width / np.where(denom != 0, denom, 1.0)
+        x = np.where(halve[i] | (denom == 0) | ~np.isfinite(secant), 0.5 * (l0 + h0), secant)
+        a, b = np.clip(x - half_tol, l0, h0), np.clip(x + half_tol, l0, h0)
+        g_a, g_b = g(a, i), g(b, i)
+        in_low = (g_a >= 0) != side[i]  # the sign changes in [lo, a]
+        in_high = ~in_low & ((g_b >= 0) == side[i])  # … in [b, hi]
+        in_mid = ~in_low & ~in_high  # … in [a, b]
+        lo[i] = np.where(in_high, b, np.where(in_mid, a, l0))
+        hi[i] = np.where(in_low, a, np.where(in_mid, b, h0))
+        g_lo[i] = np.where(in_high, g_b, np.where(in_mid, g_a, gl))
+        g_hi[i] = np.where(in_low, g_a, np.where(in_mid, g_b, gh))
+        halve[i] = (hi[i] - lo[i]) > 0.5 * width
     return 0.5 * (lo + hi)
 
 
 def _edge(geo: EventGeometry, sat: np.ndarray, j: np.ndarray) -> np.ndarray:
     """The rise or set of each ``sat`` between samples ``j`` and ``j + 1`` (TDB s)."""
     t = geo.t_tdb_s
-    return _bisect(lambda x: geo.clearance(sat, x), t[j], t[j + 1])
+    return _bisect(lambda x, i: geo.clearance(sat[i], x), t[j], t[j + 1])
 
 
 def refine_windows(
@@ -184,7 +217,7 @@ def refine_boundaries(
         cross = ~ahead_at_lo & ahead_at_hi
         if cross.any():
             kc = k[cross]
-            at[cross] = _bisect(lambda x: lead(x, kc), lo[cross], t[j[kc] + 1])
+            at[cross] = _bisect(lambda x, i: lead(x, kc[i]), lo[cross], t[j[kc] + 1])
         instant[k] = at
     return Boundary(j, before, after, instant)
 

@@ -21,15 +21,30 @@ __all__ = [
 
 def argument_of_latitude_rad(r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray:
     """u for (..., 3) positions and velocities in an inertial frame, in (−π, π] (a state
-    without angular momentum is measured in the equator plane)."""
-    h = np.cross(r_km, v_km_s)
-    h_norm = np.linalg.norm(h, axis=-1, keepdims=True)
-    h_hat = np.where(h_norm > 0, h / np.where(h_norm > 0, h_norm, 1.0), [0.0, 0.0, 1.0])
-    node = np.cross(np.broadcast_to([0.0, 0.0, 1.0], h.shape), h_hat)
-    norm = np.linalg.norm(node, axis=-1, keepdims=True)
-    node = np.where(norm > 1e-12, node / np.where(norm > 0, norm, 1.0), [1.0, 0.0, 0.0])
-    q = np.cross(h_hat, node)
-    return np.arctan2(np.sum(r_km * q, axis=-1), np.sum(r_km * node, axis=-1))
+    without angular momentum is measured in the equator plane).
+
+    With ĥ = h/|h|, h = r × v, and the node n̂ = ẑ × ĥ / |ẑ × ĥ| = (−ĥy, ĥx, 0)/√(ĥx² + ĥy²)
+    (x̂ for an equatorial orbit): u = atan2(r·(ĥ × n̂), r·n̂), with r·(ĥ × n̂) = ĥ·(n̂ × r).
+    Written out by components (no ``np.cross``: this runs on every sample of every
+    satellite)."""
+    rx, ry, rz = r_km[..., 0], r_km[..., 1], r_km[..., 2]
+    vx, vy, vz = v_km_s[..., 0], v_km_s[..., 1], v_km_s[..., 2]
+    hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+    h = np.sqrt(hx * hx + hy * hy + hz * hz)
+    still = h == 0
+    h = np.where(still, 1.0, h)
+    hx, hy, hz = (
+        np.where(still, 0.0, hx / h),
+        np.where(still, 0.0, hy / h),
+        np.where(still, 1.0, hz / h),
+    )
+    nxy = np.sqrt(hx * hx + hy * hy)
+    equatorial = nxy <= 1e-12
+    nxy = np.where(equatorial, 1.0, nxy)
+    nx, ny = np.where(equatorial, 1.0, -hy / nxy), np.where(equatorial, 0.0, hx / nxy)
+    along = rx * nx + ry * ny
+    across = hx * ny * rz - hy * nx * rz + hz * (nx * ry - ny * rx)
+    return np.arctan2(across, along)
 
 
 def mean_rate_rad_s(t_s: np.ndarray, r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray:
