@@ -148,9 +148,7 @@ def get_timeseries(
 @router.get(
     "/access",
     response_model=list[AccessWindowPublic],
-    responses={
-        200: {"content": {CSV: {"schema": {"type": "string"}}}, "description": "JSON or CSV"}
-    },
+    responses={200: JSON_OR_CSV},
 )
 def get_access(
     scenario_id: str,
