@@ -1505,13 +1505,25 @@ components:
       title: InitialisationPublic
     Integrator:
       properties:
+        method:
+          type: string
+          enum:
+          - stormer_cowell
+          - adams
+          title: Method
+          description: 'fixed-step multistep PECE: `stormer_cowell` (second-order summed form, 8 points)
+            or `adams` (Adams–Bashforth–Moulton, 8 points, the earlier default)'
+          default: stormer_cowell
         max_step_s:
-          type: number
-          maximum: 120.0
-          minimum: 0.5
+          anyOf:
+          - type: number
+            maximum: 120.0
+            minimum: 0.5
+          - type: 'null'
           title: Max Step S
-          description: largest ABM step, s
-          default: 15.0
+          description: largest step, s (the step divides the output step); by default stormer_cowell steps
+            ≤ min(30, 2000/degree) s, resolving the field's shortest periods (20 s at degree 100), and
+            adams ≤ 15 s
       additionalProperties: false
       type: object
       title: Integrator

@@ -38,7 +38,7 @@ def run_case(degree: int, samples: int) -> dict:
     started = time.perf_counter()
     propagate(states, grid, force_model_of(spec), settings=settings)
     wall = time.perf_counter() - started
-    h, every = settings.step_for(spec.step_s)
+    h, every = settings.step_for(spec.step_s, degree)
     sat_days = states.shape[0] * grid.duration_s / 86400.0
     steps = (grid.samples - 1) * every
     full = steps + settings.order * settings.startup_substeps * 4  # + RK4 start-up

@@ -163,7 +163,19 @@ class Albedo(_Model):
 
 
 class Integrator(_Model):
-    max_step_s: float = Field(15.0, ge=0.5, le=120.0, description="largest ABM step, s")
+    method: Literal["stormer_cowell", "adams"] = Field(
+        "stormer_cowell",
+        description="fixed-step multistep PECE: `stormer_cowell` (second-order summed form, "
+        "8 points) or `adams` (Adams–Bashforth–Moulton, 8 points, the earlier default)",
+    )
+    max_step_s: float | None = Field(
+        None,
+        ge=0.5,
+        le=120.0,
+        description="largest step, s (the step divides the output step); by default "
+        "stormer_cowell steps ≤ min(30, 2000/degree) s, resolving the field's shortest "
+        "periods (20 s at degree 100), and adams ≤ 15 s",
+    )
 
 
 class ForceModelSpec(_Model):

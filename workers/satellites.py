@@ -13,6 +13,7 @@ import numpy as np
 
 from service.spec import ScenarioSpec, StudyConstellation
 from workers.astro.data import data_manifest
+from workers.astro.steps import step_for
 from workers.mission.constellation import ElementSet, study_layout, walker
 
 __all__ = ["SOFTWARE_VERSION", "element_set", "propagation_keys"]
@@ -96,11 +97,16 @@ def propagation_keys(spec: ScenarioSpec) -> list[str]:
     if spec.satellites.oem is not None:
         return _oem_keys(spec)
     els = element_set(spec)
+    integrator = spec.force_model.integrator
+    # The step actually taken, not the bound asked for: the same states get the same key.
+    degree = spec.force_model.gravity.degree
+    step_s = step_for(integrator.method, integrator.max_step_s, spec.step_s, degree)[0]
     common = {
         "epoch": spec.epoch.isoformat(),
         "step_s": spec.step_s,
         "samples": spec.samples,
-        "force_model": spec.force_model.model_dump(mode="json"),
+        "force_model": spec.force_model.model_dump(mode="json", exclude={"integrator"}),
+        "integrator": [integrator.method, step_s],
         "software": SOFTWARE_VERSION,
         "data": data_manifest(),
         "frame": els.frame,

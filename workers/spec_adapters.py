@@ -64,7 +64,8 @@ def force_model_of(spec: ScenarioSpec) -> ForceModel:
 
 
 def integrator_of(spec: ScenarioSpec, threads: int = 2) -> IntegratorSettings:
-    return IntegratorSettings(max_step_s=spec.force_model.integrator.max_step_s, threads=threads)
+    chosen = spec.force_model.integrator
+    return IntegratorSettings(method=chosen.method, max_step_s=chosen.max_step_s, threads=threads)
 
 
 def link_parameters(spec: ScenarioSpec) -> LinkParameters:

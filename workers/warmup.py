@@ -45,8 +45,9 @@ def _tiny_specs() -> list[ScenarioSpec]:
     four = preset_body("paper-40-quad")
     four["satellites"]["constellation"].update(count=4, ta_step_deg=90.0)
     four["battery"] = {"load_w": 100.0, "capacity_wh": 1000.0}
-    single = preset_body("paper-single-sat")
-    return [ScenarioSpec.model_validate({**body, **_TINY}) for body in (four, single)]
+    single = {**preset_body("paper-single-sat"), **_TINY}
+    single["force_model"] = {**_TINY["force_model"], "integrator": {"method": "adams"}}
+    return [ScenarioSpec.model_validate(body) for body in ({**four, **_TINY}, single)]
 
 
 def compile_kernels() -> float:

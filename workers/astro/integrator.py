@@ -9,7 +9,7 @@ For r̈ = a(t, r) written as the first-order system (ṙ = v, v̇ = a), each ste
 
 (Hairer, Nørsett & Wanner, *Solving ODEs I*, §III.1), two force evaluations a step against
 8–13 for Runge–Kutta. The coefficients βⱼ = ∫ ℓⱼ(s) ds of the Lagrange basis on the nodes are
-exact rationals (``adams_coefficients``). The first k − 1 steps are started with classical RK4
+exact rationals (``multistep_coefficients``). The first k − 1 steps are started with classical RK4
 on ``startup_substeps`` sub-steps per step. The step divides the output step, so samples fall
 on steps and no interpolation is needed. (PEC, without the second evaluation, would halve the
 cost, but it was measured unstable for k ≥ 8 at these steps, so it is not offered.) A satellite
@@ -18,8 +18,6 @@ the others go on.
 """
 
 from __future__ import annotations
-
-from fractions import Fraction
 
 import numpy as np
 from numba import njit
@@ -30,30 +28,7 @@ from workers.astro.forces.model import (
     gravity_kernel,
 )
 
-__all__ = ["adams_coefficients", "integrate_chunk", "start_history"]
-
-
-def _poly_integral_0_1(nodes: list[int], j: int) -> Fraction:
-    """∫₀¹ ℓⱼ(s) ds for the Lagrange basis polynomial ℓⱼ on integer ``nodes``."""
-    coeffs = [Fraction(1)]  # polynomial in s, lowest power first
-    denom = Fraction(1)
-    for i, node in enumerate(nodes):
-        if i == j:
-            continue
-        coeffs = [Fraction(0), *coeffs]  # multiply by s
-        for p in range(len(coeffs) - 1):
-            coeffs[p] -= node * coeffs[p + 1]
-        denom *= nodes[j] - node
-    return sum(c / (p + 1) for p, c in enumerate(coeffs)) / denom
-
-
-def adams_coefficients(k: int) -> tuple[np.ndarray, np.ndarray]:
-    """(βᴬᴮ, βᴬᴹ) for k points: AB nodes s = 0, −1, …, −(k−1); AM nodes s = 1, 0, …, −(k−2)."""
-    ab_nodes = [-j for j in range(k)]
-    am_nodes = [1 - j for j in range(k)]
-    ab = np.array([float(_poly_integral_0_1(ab_nodes, j)) for j in range(k)])
-    am = np.array([float(_poly_integral_0_1(am_nodes, j)) for j in range(k)])
-    return ab, am
+__all__ = ["check_impacts", "evaluate_corrected", "integrate_chunk", "start_history"]
 
 
 @njit(cache=True, nogil=True)
@@ -84,22 +59,47 @@ def _rk4_step(
 
 
 @njit(cache=True, nogil=True)
-def _check_impacts(
-    t: float,
-    r: np.ndarray,
-    v: np.ndarray,
-    alive: np.ndarray,
-    impact_t: np.ndarray,
-    impact_radius_km: float,
+def check_impacts(
+    t: float, r: np.ndarray, alive: np.ndarray, impact_t: np.ndarray, impact_radius_km: float
 ) -> None:
+    """Mark satellites whose radius is not above ``impact_radius_km`` dead at TDB ``t``; a dead
+    satellite's state is no longer advanced."""
     for k in range(r.shape[0]):
         if alive[k]:
             rr = np.sqrt(r[k, 0] ** 2 + r[k, 1] ** 2 + r[k, 2] ** 2)
             if not rr > impact_radius_km:  # also catches a non-finite radius
                 alive[k] = False
                 impact_t[k] = t
-                for i in range(3):
-                    v[k, i] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def evaluate_corrected(
+    t: float,
+    r: np.ndarray,
+    rp: np.ndarray,
+    ap: np.ndarray,
+    alive: np.ndarray,
+    fm: CompiledForceModel,
+    corrector_degree: int,
+    g_new: np.ndarray,
+    g_old: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """The acceleration at the corrected positions ``r``, given ``ap`` at the predicted ``rp``.
+
+    With ``corrector_degree`` L ≥ 0 it is a(r_P) + [g_L(r_C) − g_L(r_P)], g_L the lunar gravity
+    to degree L; the neglected part, ∇(a − g_L)·(r_C − r_P), is far below the local error
+    because the predictor–corrector difference is tiny (benchmarks/integrators.py measures the
+    effect). L < 0 evaluates everything again. ``g_new``, ``g_old`` are (n, 3) scratch.
+    """
+    if corrector_degree < 0:
+        accelerations_kernel(t, r, alive, fm, out)
+        return
+    gravity_kernel(t, r, alive, fm, corrector_degree, g_new)
+    gravity_kernel(t, rp, alive, fm, corrector_degree, g_old)
+    for s in range(r.shape[0]):
+        for i in range(3):
+            out[s, i] = ap[s, i] + (g_new[s, i] - g_old[s, i])
 
 
 @njit(cache=True, nogil=True)
@@ -130,7 +130,7 @@ def start_history(
         if j > 0:
             for i in range(substeps):
                 _rk4_step(t0 + (j - 1) * h + i * h / substeps, h / substeps, r, v, alive, fm)
-            _check_impacts(t0 + j * h, r, v, alive, impact_t, impact_radius_km)
+            check_impacts(t0 + j * h, r, alive, impact_t, impact_radius_km)
         states_r[j] = r
         states_v[j] = v
         accelerations_kernel(t0 + j * h, r, alive, fm, a)
@@ -162,12 +162,8 @@ def integrate_chunk(
     """Advance ``steps`` PECE steps from TDB ``t`` (global step ``first_step``); the state after
     global step g is written to ``out_*[g // every]`` when g is a multiple of ``every``.
 
-    With ``corrector_degree`` L ≥ 0 the second evaluation is split: the acceleration at the
-    corrected state is a(r_P) + [g_L(r_C) − g_L(r_P)], g_L the lunar gravity to degree L; the
-    neglected part, ∇(a − g_L)·(r_C − r_P), is far below the local error because the
-    predictor–corrector difference is tiny (benchmarks/propagation.py measures the effect).
-    L < 0 re-evaluates everything. ``r``, ``v``, ``hist_*`` and ``alive`` are updated in place;
-    returns the final time.
+    The second evaluation is :func:`evaluate_corrected` with ``corrector_degree``. ``r``, ``v``,
+    ``hist_*`` and ``alive`` are updated in place; returns the final time.
     """
     n = r.shape[0]
     k = beta_ab.shape[0]
@@ -200,15 +196,8 @@ def integrate_chunk(
                 r[s, i] += h * dr
                 v[s, i] += h * dv
         t += h
-        _check_impacts(t, r, v, alive, impact_t, impact_radius_km)
-        if corrector_degree < 0:
-            accelerations_kernel(t, r, alive, fm, a_new)
-        else:
-            gravity_kernel(t, r, alive, fm, corrector_degree, g_new)
-            gravity_kernel(t, rp, alive, fm, corrector_degree, g_old)
-            for s in range(n):
-                for i in range(3):
-                    a_new[s, i] = ap[s, i] + (g_new[s, i] - g_old[s, i])
+        check_impacts(t, r, alive, impact_t, impact_radius_km)
+        evaluate_corrected(t, r, rp, ap, alive, fm, corrector_degree, g_new, g_old, a_new)
         for j in range(k - 1, 0, -1):
             hist_v[j] = hist_v[j - 1]
             hist_a[j] = hist_a[j - 1]

@@ -2,13 +2,12 @@
 
 The public entry point of the astro library. It validates everything before any work starts
 (``ValueError`` with a message naming the quantity), tabulates the ephemerides, compiles the
-force model and runs the ABM integrator on the sample grid, satellites split over threads
+force model and runs the multistep integrator on the sample grid, satellites split over threads
 (the compiled kernels release the GIL), reporting progress between chunks of steps.
 """
 
 from __future__ import annotations
 
-import math
 import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -22,7 +21,10 @@ from workers.astro.elements import elements_from_cartesian
 from workers.astro.forces.model import CompiledForceModel, ForceModel, compile_force_model
 from workers.astro.frames import Frame
 from workers.astro.gravity_field import load_field
-from workers.astro.integrator import adams_coefficients, integrate_chunk, start_history
+from workers.astro.integrator import integrate_chunk, start_history
+from workers.astro.multistep_coefficients import adams_coefficients, stormer_cowell_coefficients
+from workers.astro.steps import METHODS, Method, step_for
+from workers.astro.stormer_cowell import integrate_chunk_sc
 from workers.astro.time import SampleGrid
 
 __all__ = ["Ephemeris", "IntegratorSettings", "PropagationCancelled", "propagate"]
@@ -36,20 +38,27 @@ class PropagationCancelled(Exception):
 
 @dataclass(frozen=True)
 class IntegratorSettings:
-    """Adams–Bashforth–Moulton PECE settings: points k, largest step (s), RK4 start-up
-    sub-steps, threads and steps between progress reports."""
+    """Multistep PECE settings: the method (``stormer_cowell``, the second-order summed form,
+    or ``adams``, Adams–Bashforth–Moulton on the first-order system), points k, largest step
+    (s; None = the method's default), RK4 start-up sub-steps, threads and steps between
+    progress reports."""
 
-    order: int = 8  # at h = 15 s orders 8–14 err alike (0.33–0.5 m/day, degree 100): see benchmark
-    max_step_s: float = 15.0
+    method: Method = "stormer_cowell"
+    order: int = 8
+    max_step_s: float | None = None
     corrector_degree: int = 4  # split second evaluation (integrator.py); −1 = full PECE
     startup_substeps: int = 32
     threads: int = 2
     chunk_steps: int = 2160
 
-    def step_for(self, output_step_s: float) -> tuple[float, int]:
-        """(integration step h, steps per output sample): h ≤ max_step_s and divides the output."""
-        every = max(1, math.ceil(output_step_s / self.max_step_s - 1e-9))
-        return output_step_s / every, every
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"integrator method must be one of {', '.join(METHODS)}")
+
+    def step_for(self, output_step_s: float, degree: int) -> tuple[float, int]:
+        """(integration step h, steps per output sample) for a field of ``degree``: see
+        ``steps.step_for``."""
+        return step_for(self.method, self.max_step_s, output_step_s, degree)
 
 
 @dataclass(frozen=True)
@@ -157,7 +166,8 @@ def propagate(
 @dataclass(frozen=True)
 class _Run:
     """One propagation's fixed inputs: the compiled force model on its ephemeris table, the
-    step h (s) and steps per output sample, the number of steps, and the Adams coefficients."""
+    step h (s) and steps per output sample, the number of steps, and the method's coefficients
+    (Adams: βᴬᴮ, βᴬᴹ; Störmer–Cowell: σ, σ*, γ)."""
 
     settings: IntegratorSettings
     fm: CompiledForceModel
@@ -166,16 +176,19 @@ class _Run:
     every: int
     samples: int
     total_steps: int
-    beta_ab: np.ndarray
-    beta_am: np.ndarray
+    coefficients: tuple[np.ndarray, ...]
 
     @classmethod
     def of(cls, grid: SampleGrid, force_model: ForceModel, settings: IntegratorSettings) -> _Run:
-        h, every = settings.step_for(grid.step_s)
+        h, every = settings.step_for(grid.step_s, force_model.degree)
         total_steps = (grid.samples - 1) * every
         t0 = grid.start_tdb_s
         table = build_table(t0, t0 + max(total_steps, settings.order) * h)
-        beta_ab, beta_am = adams_coefficients(settings.order)
+        coefficients = (
+            adams_coefficients(settings.order)
+            if settings.method == "adams"
+            else stormer_cowell_coefficients(settings.order)
+        )
         return cls(
             settings,
             compile_force_model(force_model, table),
@@ -184,16 +197,15 @@ class _Run:
             every,
             grid.samples,
             total_steps,
-            beta_ab,
-            beta_am,
+            coefficients,
         )
 
     def integrate(
         self, states: np.ndarray, stop: threading.Event, report: Callable[[int], None]
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """States (samples, n, 3) ×2 and impact epochs (TDB s, inf if none) of (n, 6)
-        ``states``: RK4 start-up, then ABM chunks with ``report(steps done)`` between them;
-        None when ``stop`` is set."""
+        ``states``: RK4 start-up, then chunks of the method's steps with ``report(steps
+        done)`` between them; None when ``stop`` is set."""
         k, n = self.settings.order, states.shape[0]
         r = np.ascontiguousarray(states[:, :3])
         v = np.ascontiguousarray(states[:, 3:])
@@ -203,31 +215,23 @@ class _Run:
         out_v = np.empty((self.samples, n, 3))
         hist_v = np.empty((k, n, 3))
         hist_a = np.empty((k, n, 3))
-        step = self._start(r, v, alive, hit, hist_v, hist_a, out_r, out_v)
+        step, d = self._start(r, v, alive, hit, hist_v, hist_a, out_r, out_v)
         while step < self.total_steps:
             if stop.is_set():
                 return None
             count = min(self.settings.chunk_steps, self.total_steps - step)
-            integrate_chunk(
-                self.t0_tdb_s + step * self.h_s,
-                self.h_s,
-                step,
-                count,
-                self.every,
-                r,
-                v,
-                hist_v,
-                hist_a,
-                self.beta_ab,
-                self.beta_am,
-                alive,
-                hit,
-                R_MOON_MEAN_KM,
-                self.fm,
-                out_r,
-                out_v,
-                self.settings.corrector_degree,
-            )
+            t = self.t0_tdb_s + step * self.h_s
+            fixed = (alive, hit, R_MOON_MEAN_KM, self.fm, out_r, out_v)
+            if self.settings.method == "adams":
+                integrate_chunk(
+                    t, self.h_s, step, count, self.every, r, v, hist_v, hist_a,
+                    *self.coefficients, *fixed, self.settings.corrector_degree,
+                )  # fmt: skip
+            else:
+                integrate_chunk_sc(
+                    t, self.h_s, step, count, self.every, r, d, hist_a,
+                    *self.coefficients, *fixed, self.settings.corrector_degree,
+                )  # fmt: skip
             step += count
             report(step)
         return out_r, out_v, hit
@@ -242,9 +246,9 @@ class _Run:
         hist_a: np.ndarray,
         out_r: np.ndarray,
         out_v: np.ndarray,
-    ) -> int:
-        """The first k − 1 steps by RK4 (filling the Adams history and the samples among
-        them); returns the step reached."""
+    ) -> tuple[int, np.ndarray]:
+        """The first k − 1 steps by RK4 (filling the history and the samples among them);
+        returns the step reached and the last position difference (km)."""
         start_k = min(self.settings.order, self.total_steps + 1)
         n = r.shape[0]
         sr, sv = np.empty((start_k, n, 3)), np.empty((start_k, n, 3))
@@ -266,7 +270,8 @@ class _Run:
         )
         for j in range(0, start_k, self.every):
             out_r[j // self.every], out_v[j // self.every] = sr[j], sv[j]
-        return start_k - 1
+        d = sr[-1] - sr[-2] if start_k >= 2 else np.zeros_like(r)
+        return start_k - 1, np.ascontiguousarray(d)
 
 
 def _freeze_after_impact(

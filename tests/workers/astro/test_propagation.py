@@ -9,7 +9,8 @@ from workers.astro.elements import (
 from workers.astro.forces.model import ForceModel
 from workers.astro.frames import Frame, rotation_to_icrf
 from workers.astro.gravity_field import load_field
-from workers.astro.propagation import propagate
+from workers.astro.propagation import IntegratorSettings, propagate
+from workers.astro.steps import METHODS
 from workers.astro.time import SampleGrid, parse_utc
 
 M_KM = 1e-3
@@ -23,12 +24,14 @@ def _study_state(ta_deg: float = 0.0) -> np.ndarray:
     return np.hstack([r, v])
 
 
-def test_two_body_against_analytic_kepler_over_the_study_window():
+@pytest.mark.parametrize("method", METHODS)
+def test_two_body_against_analytic_kepler_over_the_study_window(method):
     grid = SampleGrid(EPOCH, 60.0, 39360)
     state = _study_state()
-    eph = propagate(state, grid, TWO_BODY)
-    r_kep, _ = kepler_propagate(state[0, :3], state[0, 3:], grid.offsets_s, GM)
+    eph = propagate(state, grid, TWO_BODY, settings=IntegratorSettings(method=method))
+    r_kep, v_kep = kepler_propagate(state[0, :3], state[0, 3:], grid.offsets_s, GM)
     assert np.linalg.norm(eph.r_km[0] - r_kep, axis=1).max() < 1.0 * M_KM
+    assert np.linalg.norm(eph.v_km_s[0] - v_kep, axis=1).max() < 1e-6 * M_KM  # 1 µm/s
 
 
 def test_j2_secular_rates_against_first_order_theory():
@@ -56,20 +59,23 @@ def test_j2_secular_rates_against_first_order_theory():
     assert np.polyfit(t, argp, 1)[0] == pytest.approx(argp_rate, rel=0.02)
 
 
-def _error_against_dop853_km(degree: int, samples: int, ta_deg: float) -> float:
+def _error_against_dop853_km(
+    degree: int, samples: int, ta_deg: float, method: str = "stormer_cowell"
+) -> float:
     from tests.workers.astro.reference_propagator import reference_states
 
     model = ForceModel(degree=degree, order=degree)
     grid = SampleGrid(EPOCH, 60.0, samples)
     state = _study_state(ta_deg)
-    eph = propagate(state, grid, model)
+    eph = propagate(state, grid, model, settings=IntegratorSettings(method=method))
     ref = reference_states(state[0], grid.start_tdb_s, grid.offsets_s, model)
     return float(np.linalg.norm(eph.r_km[0] - ref, axis=1).max())
 
 
-def test_full_model_against_dop853_reference_two_hours():
+@pytest.mark.parametrize("method", METHODS)
+def test_full_model_against_dop853_reference_two_hours(method):
     # Degree 30 + Earth + Sun + SRP for two hours (the degree-100 day is in the slow set).
-    assert _error_against_dop853_km(30, 121, 30.0) < 0.05 * M_KM
+    assert _error_against_dop853_km(30, 121, 30.0, method) < 0.05 * M_KM
 
 
 @pytest.mark.slow

@@ -28,7 +28,14 @@ from numba import njit
 
 from workers.astro.gravity_field import GravityField
 
-__all__ = ["HarmonicsModel", "acceleration_km_s2"]
+__all__ = ["VECTOR_LANES", "HarmonicsModel", "acceleration_km_s2"]
+
+# The row loops below are vectorised (AVX2: 4 doubles) only from 24 satellites on: under that,
+# the compiled code judges its run-time alias checks not worth it and runs them scalar, 3× slower
+# per satellite. So from 4 satellites on, a batch is padded to 24 lanes with copies of its last
+# position: 24 lanes cost what ~7 scalar ones do (benchmarks/integrators.py, harmonics table).
+VECTOR_LANES = 24
+_SCALAR_BELOW = 4
 
 
 @dataclass(frozen=True)
@@ -39,7 +46,7 @@ class HarmonicsModel:
     ref_radius_km: float
     degree: int
     rec: np.ndarray  # (degree+2, degree+2, 2): a_nm, b_nm
-    coef: np.ndarray  # (degree+1 [m], degree+1 [n], 6): the k-factors times C̄, S̄
+    col: np.ndarray  # (degree+2 [column m], degree+2 [row j], 6): see _column_coefficients
 
     @classmethod
     def from_field(cls, field: GravityField) -> HarmonicsModel:
@@ -49,7 +56,9 @@ class HarmonicsModel:
             field.ref_radius_km,
             n_max,
             _recursion_factors(n_max + 1),
-            _term_coefficients(_acceleration_factors(n_max), field.c_nm, field.s_nm),
+            _column_coefficients(
+                _term_coefficients(_acceleration_factors(n_max), field.c_nm, field.s_nm)
+            ),
         )
 
 
@@ -81,6 +90,32 @@ def _term_coefficients(acc: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndar
     return np.ascontiguousarray(out)
 
 
+def _column_coefficients(term: np.ndarray) -> np.ndarray:
+    """The term coefficients regrouped by the V̄, W̄ they multiply: a value in column c, row
+    j = n + 1 enters term (n, c − 1) through its ⁺ column, (n, c + 1) through ⁻ and (n, c)
+    through ⁰, so per (c, j), with A…F of those terms (zero where a term does not exist),
+
+        ẍ += P V̄ + Q W̄,  ÿ += R W̄ + S V̄,  z̈ −= E V̄ + F W̄,
+        P = −A₋ + C₊,  Q = −B₋ + D₊,  R = −A₋ − C₊,  S = B₋ + D₊,  E = E₀,  F = F₀
+
+    (₋, ₊, ₀: the terms of order c − 1, c + 1, c). Each value is then read once, as it is made.
+    """
+    degree = term.shape[1] - 1
+    by_order = np.zeros((degree + 4, degree + 1, 6))  # by_order[m + 1] = the terms of order m
+    by_order[1 : degree + 2] = term
+    by_order[:, :2] = 0.0  # n ≥ 2 only: the point mass is apart
+    size = degree + 2
+    lo, mid, hi = by_order[0:size], by_order[1 : size + 1], by_order[2 : size + 2]
+    out = np.zeros((size, size, 6))
+    out[:, 1:, 0] = -lo[..., 0] + hi[..., 2]
+    out[:, 1:, 1] = -lo[..., 1] + hi[..., 3]
+    out[:, 1:, 2] = -lo[..., 0] - hi[..., 2]
+    out[:, 1:, 3] = lo[..., 1] + hi[..., 3]
+    out[:, 1:, 4] = mid[..., 4]
+    out[:, 1:, 5] = mid[..., 5]
+    return out
+
+
 def _acceleration_factors(n_max: int) -> np.ndarray:
     out = np.zeros((n_max + 1, n_max + 1, 3))
     for n in range(n_max + 1):
@@ -96,185 +131,125 @@ def _acceleration_factors(n_max: int) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True, fastmath={"contract"})
+def _accumulate(
+    vv: np.ndarray,
+    ww: np.ndarray,
+    c: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    az: np.ndarray,
+) -> None:
+    """Add one row of one column (V̄, W̄ per satellite) with its six coefficients ``c``."""
+    for s in range(vv.shape[0]):
+        ax[s] += c[0] * vv[s] + c[1] * ww[s]
+        ay[s] += c[2] * ww[s] + c[3] * vv[s]
+        az[s] -= c[4] * vv[s] + c[5] * ww[s]
+
+
+@njit(cache=True, nogil=True, fastmath={"contract"}, inline="always")
+def _row(
+    ab: np.ndarray,
+    c: np.ndarray,
+    zt: np.ndarray,
+    rho2: np.ndarray,
+    v1: np.ndarray,
+    v2: np.ndarray,
+    w1: np.ndarray,
+    w2: np.ndarray,
+    v0: np.ndarray,
+    w0: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    az: np.ndarray,
+) -> None:
+    """Row j of a column from rows j − 1 (``v1``, ``w1``) and j − 2 (``v2``, ``w2``) into
+    ``v0``, ``w0``: V̄ = a z̃ V̄ⱼ₋₁ − b ρ² V̄ⱼ₋₂ (``ab`` = a, b), added to the sums as made."""
+    a, b = ab[0], ab[1]
+    cp, cq, cr, cs, ce, cf = c[0], c[1], c[2], c[3], c[4], c[5]
+    for s in range(v0.shape[0]):
+        vv = a * zt[s] * v1[s] - b * rho2[s] * v2[s]
+        ww = a * zt[s] * w1[s] - b * rho2[s] * w2[s]
+        v0[s] = vv
+        w0[s] = ww
+        ax[s] += cp * vv + cq * ww
+        ay[s] += cr * ww + cs * vv
+        az[s] -= ce * vv + cf * ww
+
+
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def harmonics_kernel(
     r_pa_km: np.ndarray,
     gm: float,
     ref_r: float,
     degree: int,
     rec: np.ndarray,
-    coef: np.ndarray,
-    v: np.ndarray,
-    w: np.ndarray,
+    col: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Acceleration (km/s², MOON_PA) of one body-fixed position: point mass + n = 2..degree.
+    """Acceleration (km/s², MOON_PA) of (n, 3) body-fixed positions: point mass + n = 2..degree.
 
-    ``v`` and ``w`` are scratch arrays of at least (degree+2, degree+2).
+    Column by column (fixed m), satellites innermost (SIMD): each V̄, W̄ of the column is added
+    to the three sums in the same pass that computes it from the two rows below (``col``), so
+    only three rows of one column and the column's diagonal are kept. The order of every
+    operation is the same whatever the batch, so a satellite's acceleration does not depend on
+    which satellites it is evaluated with.
     """
-    x, y, z = r_pa_km[0], r_pa_km[1], r_pa_km[2]
-    r2 = x * x + y * y + z * z
-    r1 = np.sqrt(r2)
-    mu_r3 = gm / (r2 * r1)
-    out[0] = -mu_r3 * x
-    out[1] = -mu_r3 * y
-    out[2] = -mu_r3 * z
+    ns = r_pa_km.shape[0]
+    top = degree + 1
+    lanes = VECTOR_LANES if _SCALAR_BELOW <= ns < VECTOR_LANES else ns  # extra lanes: copies
+    rows = np.empty((15, lanes))
+    xt, yt, zt, rho2 = rows[0], rows[1], rows[2], rows[3]
+    vd, wd = rows[4], rows[5]  # the diagonal V̄mm, W̄mm of the current column
+    v0, v1, v2 = rows[6], rows[7], rows[8]  # rows j, j − 1, j − 2 of V̄
+    w0, w1, w2 = rows[9], rows[10], rows[11]  # and of W̄
+    ax, ay, az = rows[12], rows[13], rows[14]
+    wd[:] = 0.0
+    ax[:] = 0.0
+    ay[:] = 0.0
+    az[:] = 0.0
+    for s in range(lanes):
+        k = min(s, ns - 1)
+        x, y, z = r_pa_km[k, 0], r_pa_km[k, 1], r_pa_km[k, 2]
+        r2 = x * x + y * y + z * z
+        r1 = np.sqrt(r2)
+        if s < ns:
+            mu_r3 = gm / (r2 * r1)
+            out[s, 0] = -mu_r3 * x
+            out[s, 1] = -mu_r3 * y
+            out[s, 2] = -mu_r3 * z
+        f = ref_r / r2
+        xt[s], yt[s], zt[s] = x * f, y * f, z * f
+        rho2[s] = ref_r * ref_r / r2
+        vd[s] = ref_r / r1
     if degree < 2:
         return
-    top = degree + 1
-    f = ref_r / r2
-    xt, yt, zt = x * f, y * f, z * f
-    rho2 = ref_r * ref_r / r2
-    v[0, 0] = ref_r / r1
-    w[0, 0] = 0.0
     for m in range(top + 1):
         if m > 0:
             fm = np.sqrt((2.0 * m + 1.0) / (2.0 * m))
             if m == 1:
                 fm *= np.sqrt(2.0)
-            v[m, m] = fm * (xt * v[m - 1, m - 1] - yt * w[m - 1, m - 1])
-            w[m, m] = fm * (xt * w[m - 1, m - 1] + yt * v[m - 1, m - 1])
-        if m + 1 <= top:
-            a = rec[m + 1, m, 0] * zt
-            v[m + 1, m] = a * v[m, m]
-            w[m + 1, m] = a * w[m, m]
-        for n in range(m + 2, top + 1):
-            a = rec[n, m, 0] * zt
-            b = rec[n, m, 1] * rho2
-            v[n, m] = a * v[n - 1, m] - b * v[n - 2, m]
-            w[n, m] = a * w[n - 1, m] - b * w[n - 2, m]
-    ax = 0.0
-    ay = 0.0
-    az = 0.0
-    # Summed m-major (column by column), in the very order of harmonics_batch_kernel, so the two
-    # kernels agree to the last bit and results do not depend on how satellites are batched.
-    for n in range(2, degree + 1):
-        t = coef[0, n]
-        ax -= t[0] * v[n + 1, 1]
-        ay -= t[0] * w[n + 1, 1]
-        az -= t[4] * v[n + 1, 0]
-    for m in range(1, degree + 1):
-        for n in range(max(2, m), degree + 1):
-            t = coef[m, n]
-            vp, wp = v[n + 1, m + 1], w[n + 1, m + 1]
-            vm, wm = v[n + 1, m - 1], w[n + 1, m - 1]
-            ax += -(t[0] * vp + t[1] * wp) + (t[2] * vm + t[3] * wm)
-            ay += -(t[0] * wp - t[1] * vp) - (t[2] * wm - t[3] * vm)
-            az -= t[4] * v[n + 1, m] + t[5] * w[n + 1, m]
-    g = gm / (ref_r * ref_r)
-    out[0] += g * ax
-    out[1] += g * ay
-    out[2] += g * az
-
-
-@njit(cache=True, nogil=True, fastmath={"contract"})
-def _column(
-    m: int,
-    top: int,
-    xt: np.ndarray,
-    yt: np.ndarray,
-    zt: np.ndarray,
-    rho2: np.ndarray,
-    rec: np.ndarray,
-    v_prev: np.ndarray,
-    w_prev: np.ndarray,
-    v: np.ndarray,
-    w: np.ndarray,
-) -> None:
-    """Column m of V̄, W̄ (rows n = m..top) for every satellite, from column m−1's diagonal."""
-    ns = xt.shape[0]
-    if m > 0:
-        fm = np.sqrt((2.0 * m + 1.0) / (2.0 * m))
-        if m == 1:
-            fm *= np.sqrt(2.0)
-        for s in range(ns):
-            vd = v_prev[m - 1, s]
-            wd = w_prev[m - 1, s]
-            v[m, s] = fm * (xt[s] * vd - yt[s] * wd)
-            w[m, s] = fm * (xt[s] * wd + yt[s] * vd)
-    if m + 1 <= top:
+            for s in range(ns):
+                v_prev, w_prev = vd[s], wd[s]
+                vd[s] = fm * (xt[s] * v_prev - yt[s] * w_prev)
+                wd[s] = fm * (xt[s] * w_prev + yt[s] * v_prev)
+        _accumulate(vd, wd, col[m, m], ax, ay, az)
+        if m + 1 > top:
+            continue
         a = rec[m + 1, m, 0]
         for s in range(ns):
-            v[m + 1, s] = a * zt[s] * v[m, s]
-            w[m + 1, s] = a * zt[s] * w[m, s]
-    for n in range(m + 2, top + 1):
-        a = rec[n, m, 0]
-        b = rec[n, m, 1]
-        for s in range(ns):
-            v[n, s] = a * zt[s] * v[n - 1, s] - b * rho2[s] * v[n - 2, s]
-            w[n, s] = a * zt[s] * w[n - 1, s] - b * rho2[s] * w[n - 2, s]
-
-
-@njit(cache=True, nogil=True, fastmath={"contract"})
-def harmonics_batch_kernel(
-    r_pa_km: np.ndarray,
-    gm: float,
-    ref_r: float,
-    degree: int,
-    rec: np.ndarray,
-    coef: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    """:func:`harmonics_kernel` for (n, 3) positions at once, satellites innermost (SIMD).
-
-    Works column by column (fixed m), keeping only columns m − 1, m and m + 1 of V̄ and W̄.
-    """
-    ns = r_pa_km.shape[0]
-    top = degree + 1
-    xt = np.empty(ns)
-    yt = np.empty(ns)
-    zt = np.empty(ns)
-    rho2 = np.empty(ns)
-    for s in range(ns):
-        x, y, z = r_pa_km[s, 0], r_pa_km[s, 1], r_pa_km[s, 2]
-        r2 = x * x + y * y + z * z
-        r1 = np.sqrt(r2)
-        mu_r3 = gm / (r2 * r1)
-        out[s, 0] = -mu_r3 * x
-        out[s, 1] = -mu_r3 * y
-        out[s, 2] = -mu_r3 * z
-        f = ref_r / r2
-        xt[s], yt[s], zt[s] = x * f, y * f, z * f
-        rho2[s] = ref_r * ref_r / r2
-    if degree < 2:
-        return
-    cols_v = np.empty((3, top + 1, ns))  # every entry read is written first
-    cols_w = np.empty((3, top + 1, ns))
-    for s in range(ns):
-        r2 = r_pa_km[s, 0] ** 2 + r_pa_km[s, 1] ** 2 + r_pa_km[s, 2] ** 2
-        cols_v[1, 0, s] = ref_r / np.sqrt(r2)
-        cols_w[1, 0, s] = 0.0
-    _column(0, top, xt, yt, zt, rho2, rec, cols_v[0], cols_w[0], cols_v[1], cols_w[1])
-    _column(1, top, xt, yt, zt, rho2, rec, cols_v[1], cols_w[1], cols_v[2], cols_w[2])
-    ax = np.zeros(ns)
-    ay = np.zeros(ns)
-    az = np.zeros(ns)
-    lo, mid, hi = 0, 1, 2  # slots of columns m − 1, m, m + 1
-    for m in range(degree + 1):
-        vm, wm = cols_v[lo], cols_w[lo]
-        v0, w0 = cols_v[mid], cols_w[mid]
-        vp, wp = cols_v[hi], cols_w[hi]
-        if m == 0:
-            for n in range(2, degree + 1):
-                t0, t4 = coef[0, n, 0], coef[0, n, 4]
-                for s in range(ns):
-                    ax[s] -= t0 * vp[n + 1, s]
-                    ay[s] -= t0 * wp[n + 1, s]
-                    az[s] -= t4 * v0[n + 1, s]
-        else:
-            for n in range(max(2, m), degree + 1):
-                t0, t1, t2 = coef[m, n, 0], coef[m, n, 1], coef[m, n, 2]
-                t3, t4, t5 = coef[m, n, 3], coef[m, n, 4], coef[m, n, 5]
-                for s in range(ns):
-                    a_p, b_p = vp[n + 1, s], wp[n + 1, s]
-                    a_m, b_m = vm[n + 1, s], wm[n + 1, s]
-                    ax[s] += -(t0 * a_p + t1 * b_p) + (t2 * a_m + t3 * b_m)
-                    ay[s] += -(t0 * b_p - t1 * a_p) - (t2 * b_m - t3 * a_m)
-                    az[s] -= t4 * v0[n + 1, s] + t5 * w0[n + 1, s]
-        if m + 2 <= top:
-            lo, mid, hi = mid, hi, lo
-            _column(
-                m + 2, top, xt, yt, zt, rho2, rec, cols_v[mid], cols_w[mid], cols_v[hi], cols_w[hi]
-            )
+            v1[s] = a * zt[s] * vd[s]
+            w1[s] = a * zt[s] * wd[s]
+        _accumulate(v1, w1, col[m, m + 1], ax, ay, az)
+        v2[:] = vd
+        w2[:] = wd
+        # Rows m + 2 … top by three-term recursion; the three row buffers take turns as row j,
+        # j − 1 and j − 2 by a fixed rotation (no buffer swaps, so the loops stay vectorised).
+        for j in range(m + 2, top + 1, 3):
+            _row(rec[j, m], col[m, j], zt, rho2, v1, v2, w1, w2, v0, w0, ax, ay, az)
+            if j + 1 <= top:
+                _row(rec[j + 1, m], col[m, j + 1], zt, rho2, v0, v1, w0, w1, v2, w2, ax, ay, az)
+            if j + 2 <= top:
+                _row(rec[j + 2, m], col[m, j + 2], zt, rho2, v2, v0, w2, w0, v1, w1, ax, ay, az)
     g = gm / (ref_r * ref_r)
     for s in range(ns):
         out[s, 0] += g * ax[s]
@@ -287,19 +262,8 @@ def acceleration_km_s2(model: HarmonicsModel, r_pa_km: np.ndarray) -> np.ndarray
     r = np.ascontiguousarray(np.atleast_2d(r_pa_km), dtype=np.float64)
     if not np.all(np.isfinite(r)):
         raise ValueError("positions must be finite")
-    size = model.degree + 3
-    v, w = np.zeros((size, size)), np.zeros((size, size))
     out = np.empty_like(r)
-    for k in range(r.shape[0]):
-        harmonics_kernel(
-            r[k],
-            model.gm_km3_s2,
-            model.ref_radius_km,
-            model.degree,
-            model.rec,
-            model.coef,
-            v,
-            w,
-            out[k],
-        )
+    harmonics_kernel(
+        r, model.gm_km3_s2, model.ref_radius_km, model.degree, model.rec, model.col, out
+    )
     return out

@@ -19,7 +19,6 @@ from workers.astro.constants import GM_EARTH_DE440_KM3_S2, GM_SUN_DE440_KM3_S2
 from workers.astro.forces.albedo import albedo_kernel
 from workers.astro.forces.harmonics import (
     HarmonicsModel,
-    harmonics_batch_kernel,
     harmonics_kernel,
 )
 from workers.astro.forces.srp import srp_kernel
@@ -36,7 +35,6 @@ __all__ = [
 ]
 
 THIRD_BODIES = ("earth", "sun")
-_BATCH_MIN = 4  # below this many satellites the scalar harmonics kernel is faster
 
 
 @dataclass(frozen=True)
@@ -78,7 +76,7 @@ class ForceModel:
 class CompiledForceModel(NamedTuple):
     """The plain arrays and numbers the compiled kernels take (a tuple to numba, read by
     name): the field's GM (km³/s²), reference radius (km), degree, recursion coefficients
-    and normalised coefficients (``HarmonicsModel``); the ephemeris table's first epoch (TDB
+    and column coefficients (``HarmonicsModel``); the ephemeris table's first epoch (TDB
     s), step (s), Earth and Sun positions and lunar libration angles (``EphemerisTable``);
     the term switches [Earth, Sun, SRP, albedo] as 0/1; the spacecraft's Cr·A/m (m²/kg)."""
 
@@ -86,7 +84,7 @@ class CompiledForceModel(NamedTuple):
     ref_radius_km: float
     degree: int
     rec: np.ndarray
-    coef: np.ndarray
+    col: np.ndarray
     table_t0_tdb_s: float
     table_step_s: float
     earth: np.ndarray
@@ -113,7 +111,7 @@ def compile_force_model(model: ForceModel, table: EphemerisTable) -> CompiledFor
         harm.ref_radius_km,
         harm.degree,
         harm.rec,
-        harm.coef,
+        harm.col,
         table.t0_tdb_s,
         table.step_s,
         table.earth,
@@ -143,21 +141,13 @@ def _gravity(
     out: np.ndarray,
 ) -> None:
     """Point mass + harmonics to ``degree`` (km/s², MOON_ICRF); zero for dead satellites."""
-    gm, ref_r, rec, coef = fm.gm_km3_s2, fm.ref_radius_km, fm.rec, fm.coef
     n = r.shape[0]
     r_pa = np.empty((n, 3))
     a_pa = np.empty((n, 3))
     for k in range(n):
         for i in range(3):
             r_pa[k, i] = m[i, 0] * r[k, 0] + m[i, 1] * r[k, 1] + m[i, 2] * r[k, 2]
-    if n >= _BATCH_MIN:
-        harmonics_batch_kernel(r_pa, gm, ref_r, degree, rec, coef, a_pa)
-    else:
-        size = degree + 3
-        v = np.empty((size, size))
-        w = np.empty((size, size))
-        for k in range(n):
-            harmonics_kernel(r_pa[k], gm, ref_r, degree, rec, coef, v, w, a_pa[k])
+    harmonics_kernel(r_pa, fm.gm_km3_s2, fm.ref_radius_km, degree, fm.rec, fm.col, a_pa)
     for k in range(n):
         for i in range(3):
             out[k, i] = (

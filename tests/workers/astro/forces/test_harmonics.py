@@ -5,7 +5,7 @@ from tests.workers.astro import reference_gravity as ref
 from workers.astro.forces.harmonics import (
     HarmonicsModel,
     acceleration_km_s2,
-    harmonics_batch_kernel,
+    harmonics_kernel,
 )
 from workers.astro.gravity_field import GravityField, load_field
 
@@ -90,21 +90,22 @@ def test_degree_2_against_closed_j2_c22_formula():
         assert np.linalg.norm(got - a_pm - expected) < 1e-10 * np.linalg.norm(expected)
 
 
-def test_batch_kernel_equals_scalar_kernel_bit_for_bit():
+def test_a_satellite_acceleration_does_not_depend_on_its_batch():
     field = load_field("GRGM1200A", 60)
     model = HarmonicsModel.from_field(field)
     r = np.ascontiguousarray(_random_points(9))
+    together = acceleration_km_s2(model, r)
+    alone = np.array([acceleration_km_s2(model, p)[0] for p in r])
+    assert np.array_equal(together, alone)  # bit for bit
+
+
+def test_truncated_degree_equals_the_field_cut_at_that_degree():
+    full = HarmonicsModel.from_field(load_field("GRGM1200A", 60))
+    cut = HarmonicsModel.from_field(load_field("GRGM1200A", 4))
+    r = np.ascontiguousarray(_random_points(5))
     out = np.empty_like(r)
-    harmonics_batch_kernel(
-        r,
-        model.gm_km3_s2,
-        model.ref_radius_km,
-        model.degree,
-        model.rec,
-        model.coef,
-        out,
-    )
-    assert np.array_equal(out, acceleration_km_s2(model, r))  # bit for bit
+    harmonics_kernel(r, full.gm_km3_s2, full.ref_radius_km, 4, full.rec, full.col, out)
+    np.testing.assert_allclose(out, acceleration_km_s2(cut, r), rtol=1e-14, atol=0.0)
 
 
 def test_degree_above_the_supported_bound_is_refused():

@@ -1,0 +1,36 @@
+"""The integration methods and the step rule, shared by the propagator and the cache keys
+(plain Python: the API computes keys without loading compiled code)."""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+__all__ = ["METHODS", "Method", "default_max_step_s", "step_for"]
+
+Method = Literal["stormer_cowell", "adams"]
+METHODS: tuple[Method, ...] = ("stormer_cowell", "adams")
+# Adams keeps the step it always had. Störmer–Cowell's step follows the field: a degree-n field
+# forces a low orbit (period P ≈ 2 h) at periods down to P/n, ≈ 70 s at degree 100, and the
+# 8-point method needs ≥ 3.5 steps per shortest period, so h ≤ 2000 s/n, and never over 30 s
+# (benchmarks/integrators.py: at 60-s output, degree 100: 20 s → 0.02–0.08 m after a day,
+# 30 s → 3.5 m; degree 50: 30 s → 0.3–0.5 m, 60 s → 27 m).
+DEFAULT_MAX_STEP_S: dict[str, float] = {"stormer_cowell": 30.0, "adams": 15.0}
+_STEP_TIMES_DEGREE_S = 2000.0
+
+
+def default_max_step_s(method: str, degree: int) -> float:
+    """The largest step (s) of ``method`` for a field of ``degree`` when none is given."""
+    if method == "adams":
+        return DEFAULT_MAX_STEP_S[method]
+    return min(DEFAULT_MAX_STEP_S[method], _STEP_TIMES_DEGREE_S / max(degree, 1))
+
+
+def step_for(
+    method: str, max_step_s: float | None, output_step_s: float, degree: int
+) -> tuple[float, int]:
+    """(integration step h, steps per output sample): h ≤ the largest step, dividing the
+    output step."""
+    largest = max_step_s or default_max_step_s(method, degree)
+    every = max(1, math.ceil(output_step_s / largest - 1e-9))
+    return output_step_s / every, every
