@@ -44,8 +44,11 @@ def _integral(poly: list[Fraction], weight: tuple[int, int], lo: int, hi: int) -
     for p, c in enumerate(poly):
         prod[p + 1] += w1 * c
     return sum(
-        c * (Fraction(hi) ** (p + 1) - Fraction(lo) ** (p + 1)) / (p + 1)
-        for p, c in enumerate(prod)
+        (
+            c * (Fraction(hi) ** (p + 1) - Fraction(lo) ** (p + 1)) / (p + 1)
+            for p, c in enumerate(prod)
+        ),
+        Fraction(0),
     )
 
 

@@ -220,17 +220,17 @@ class _Run:
             if stop.is_set():
                 return None
             count = min(self.settings.chunk_steps, self.total_steps - step)
-            t = self.t0_tdb_s + step * self.h_s
-            fixed = (alive, hit, R_MOON_MEAN_KM, self.fm, out_r, out_v)
+            t, h, c = self.t0_tdb_s + step * self.h_s, self.h_s, self.coefficients
+            fm, every, low = self.fm, self.every, self.settings.corrector_degree
             if self.settings.method == "adams":
                 integrate_chunk(
-                    t, self.h_s, step, count, self.every, r, v, hist_v, hist_a,
-                    *self.coefficients, *fixed, self.settings.corrector_degree,
+                    t, h, step, count, every, r, v, hist_v, hist_a, c[0], c[1],
+                    alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, low,
                 )  # fmt: skip
             else:
                 integrate_chunk_sc(
-                    t, self.h_s, step, count, self.every, r, d, hist_a,
-                    *self.coefficients, *fixed, self.settings.corrector_degree,
+                    t, h, step, count, every, r, d, hist_a, c[0], c[1], c[2],
+                    alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, low,
                 )  # fmt: skip
             step += count
             report(step)
