@@ -117,3 +117,30 @@ def test_impacting_satellite_is_reported_and_others_go_on():
     assert eph.impact_index[0] == -1 and eph.valid[0].all()
     assert 50 <= eph.impact_index[1] <= 65
     assert not eph.valid[1, eph.impact_index[1] :].any()
+
+
+def test_results_do_not_depend_on_how_satellites_are_batched():
+    # Two days at degree 40 of eight study satellites: in one call on two threads (four per
+    # thread, padded to the kernels' vector lanes) and two by two on one thread (scalar).
+    els = [
+        (1837.4, 0.0, np.pi / 2, np.radians(raan), 0.0, np.radians(ta))
+        for raan, ta in [
+            (0, 0),
+            (90, 45),
+            (225, 90),
+            (315, 135),
+            (0, 180),
+            (90, 225),
+            (225, 270),
+            (315, 315),
+        ]
+    ]
+    states = np.array([np.hstack(cartesian_from_elements(*el, GM)).ravel() for el in els])
+    grid = SampleGrid(EPOCH, 60.0, 2880)
+    model = ForceModel(degree=40, order=40)
+    together = propagate(states, grid, model, settings=IntegratorSettings(threads=2)).r_km
+    pairs = [
+        propagate(states[k : k + 2], grid, model, settings=IntegratorSettings(threads=1)).r_km
+        for k in range(0, 8, 2)
+    ]
+    assert np.array_equal(together, np.concatenate(pairs))  # bit for bit

@@ -130,7 +130,7 @@ def _acceleration_factors(n_max: int) -> np.ndarray:
     return out
 
 
-@njit(cache=True, nogil=True, fastmath={"contract"})
+@njit(cache=True, nogil=True)
 def _accumulate(
     vv: np.ndarray,
     ww: np.ndarray,
@@ -146,7 +146,7 @@ def _accumulate(
         az[s] -= c[4] * vv[s] + c[5] * ww[s]
 
 
-@njit(cache=True, nogil=True, fastmath={"contract"}, inline="always")
+@njit(cache=True, nogil=True, inline="always")
 def _row(
     ab: np.ndarray,
     c: np.ndarray,
@@ -176,7 +176,7 @@ def _row(
         az[s] -= ce * vv + cf * ww
 
 
-@njit(cache=True, nogil=True, fastmath={"contract"})
+@njit(cache=True, nogil=True)
 def harmonics_kernel(
     r_pa_km: np.ndarray,
     gm: float,
@@ -191,8 +191,9 @@ def harmonics_kernel(
     Column by column (fixed m), satellites innermost (SIMD): each V̄, W̄ of the column is added
     to the three sums in the same pass that computes it from the two rows below (``col``), so
     only three rows of one column and the column's diagonal are kept. The order of every
-    operation is the same whatever the batch, so a satellite's acceleration does not depend on
-    which satellites it is evaluated with.
+    operation is the same whatever the batch, and no product is fused into an FMA (the scalar
+    and the vectorised copies of a loop would fuse differently), so a satellite's acceleration
+    does not depend on which satellites it is evaluated with, bit for bit.
     """
     ns = r_pa_km.shape[0]
     top = degree + 1
