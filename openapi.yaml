@@ -1201,6 +1201,12 @@ components:
           minimum: 1.0
           title: K Max
           default: 40
+        stop_when_chosen:
+          type: boolean
+          title: Stop When Chosen
+          description: cancel the candidates above the chosen K once it is decided (they cannot change
+            it); false runs every K for the whole table
+          default: true
       additionalProperties: false
       type: object
       required:

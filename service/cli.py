@@ -98,7 +98,7 @@ def cmd_design(args: argparse.Namespace) -> None:
         req = DesignRequest.model_validate(json.loads(Path(args.file).read_text()))
     except ValidationError as exc:
         sys.exit(f"lunarbeam: {exc}")
-    rows = search_in_process(req, stop_at_first=not args.all)
+    rows = search_in_process(req, stop_at_first=req.stop_when_chosen and not args.all)
     if args.json:
         print(
             json.dumps(

@@ -7,6 +7,12 @@ The chosen K is the smallest whose run meets the requirement (access rate, optio
 margin — the lowest best elevation — and a minimum mean efficiency of one panel), decided once
 every smaller K has finished. Satellites are deployed drift-free (``mean_elements``) unless
 the request says otherwise.
+
+Candidates run smallest K first, and once the chosen K is decided the ones above it that have
+not finished are cancelled (``stop_when_chosen``, on by default). That is safe: the chosen K is
+by definition the smallest meeting K, and once every smaller K has finished without meeting it,
+no result of a larger K can change it; a larger K only fills in its row of the table, which
+``stop_when_chosen = false`` asks for.
 """
 
 from __future__ import annotations
@@ -18,6 +24,8 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from service.spec import ForceModelSpec, UtcDatetime
 from service.status import LIVE, ScenarioStatus
+from service.store import Store
+from service.sweeps import sweep_table_and_base
 
 __all__ = [
     "DesignRequest",
@@ -25,6 +33,7 @@ __all__ = [
     "chosen_k",
     "design_bodies",
     "meets",
+    "settle_design",
 ]
 
 MAX_CANDIDATES = 64
@@ -78,6 +87,11 @@ class DesignRequest(BaseModel):
     requirement: Requirement = Field(default_factory=Requirement)
     k_min: int = Field(8, ge=1, le=1000)
     k_max: int = Field(40, ge=1, le=1000)
+    stop_when_chosen: bool = Field(
+        True,
+        description="cancel the candidates above the chosen K once it is decided (they cannot "
+        "change it); false runs every K for the whole table",
+    )
 
     @model_validator(mode="after")
     def _range(self) -> DesignRequest:
@@ -141,3 +155,19 @@ def chosen_k(rows: list[tuple[int, str, dict[str, Any]]], req: Requirement) -> i
         if status == ScenarioStatus.SUCCEEDED and meets(metrics, req):
             return k
     return None
+
+
+def settle_design(store: Store, sweep_id: str) -> list[str]:
+    """If ``sweep_id`` is a design with ``stop_when_chosen`` whose chosen K is decided, cancel
+    its unfinished candidates above that K; returns the scenario ids cancelled."""
+    table, base = sweep_table_and_base(store, sweep_id, None)
+    if "design" not in base:
+        return []
+    req = DesignRequest.model_validate(base["design"])
+    if not req.stop_when_chosen:
+        return []
+    chosen = chosen_k([(p.values["K"], p.status, p.metrics) for p in table.points], req.requirement)
+    if chosen is None:
+        return []
+    above = [p.scenario_id for p in table.points if p.values["K"] > chosen and p.status in LIVE]
+    return store.scenarios.cancel_live(above)

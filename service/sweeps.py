@@ -11,14 +11,15 @@ from __future__ import annotations
 
 import itertools
 import re
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, Field, field_validator
 
 from service.problems import ProblemError
 from service.settings import Settings
 from service.spec import merge_patch
-from service.store import Principal, Store
+from service.status import LIVE, ScenarioStatus, SweepStatus
+from service.store import Principal, ResultsNotReady, Store
 from service.submission import (
     check_limits,
     new_scenario,
@@ -32,10 +33,14 @@ __all__ = [
     "MAX_POINTS",
     "SPEC_PATH",
     "SweepCreate",
+    "SweepPoint",
+    "SweepPublic",
     "create_sweep",
     "metrics_row",
     "point_bodies",
     "submit_points",
+    "sweep_table",
+    "sweep_table_and_base",
 ]
 
 MAX_POINTS = 200
@@ -199,3 +204,75 @@ def metrics_row(summary: SummaryPublic | None) -> dict[str, float | int | None]:
         row[f"{panel}.mean_efficiency"] = values.mean_efficiency
         row[f"{panel}.energy_wh"] = values.energy_wh
     return row
+
+
+class SweepPoint(BaseModel):
+    values: dict[str, Any]
+    scenario_id: str
+    status: str
+    metrics: dict[str, float | int | None]
+
+
+class SweepPublic(BaseModel):
+    id: str
+    name: str
+    parameters: list[dict[str, Any]]
+    status: Literal["running", "succeeded", "failed"]
+    points: list[SweepPoint]
+    links: dict[str, str]
+
+
+def _links(sweep_id: str) -> dict[str, str]:
+    return {
+        "self": f"/v1/sweeps/{sweep_id}",
+        "csv": f"/v1/sweeps/{sweep_id}?format=csv",
+        "plot": f"/v1/sweeps/{sweep_id}/plot.png?metric=tracking.mean_efficiency",
+    }
+
+
+def sweep_table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
+    """The sweep's points with their status and flattened metrics (another owner's sweep is
+    not found)."""
+    return sweep_table_and_base(store, sweep_id, owner)[0]
+
+
+def sweep_table_and_base(
+    store: Store, sweep_id: str, owner: str | None
+) -> tuple[SweepPublic, dict]:
+    """The sweep's table and the base it was made from, from one read of the sweep."""
+    sweep, scenarios = store.sweeps.get(sweep_id, owner)
+    points = []
+    for p in sweep.points:
+        sc = scenarios.get(p["scenario_id"])
+        state = sc.status if sc is not None else "deleted"
+        summary = None
+        if state == ScenarioStatus.SUCCEEDED:
+            try:
+                summary, _ = store.results.summary(sc.id)
+            except ResultsNotReady:
+                state = ScenarioStatus.RUNNING
+        points.append(
+            SweepPoint(
+                values=p["values"],
+                scenario_id=p["scenario_id"],
+                status=state,
+                metrics=metrics_row(summary),
+            )
+        )
+    states = {p.status for p in points}
+    overall = (
+        SweepStatus.SUCCEEDED
+        if states == {ScenarioStatus.SUCCEEDED}
+        else SweepStatus.RUNNING
+        if states & set(LIVE)
+        else SweepStatus.FAILED
+    )
+    table = SweepPublic(
+        id=sweep.id,
+        name=sweep.name,
+        parameters=sweep.parameters,
+        status=overall,
+        points=points,
+        links=_links(sweep.id),
+    )
+    return table, sweep.base

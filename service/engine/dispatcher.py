@@ -33,6 +33,7 @@ from typing import Any
 
 from sqlalchemy.engine import make_url
 
+from service.designs import settle_design
 from service.engine.leader import Leadership
 from service.engine.planning import Batch, plan_scenario
 from service.engine.remote import run as run_remote
@@ -215,6 +216,21 @@ class Dispatcher:
             self._fail(scenario_id, outcome["message"])
         else:
             self._forget(scenario_id)  # its row says succeeded now (or it was not live)
+            self._settle_design(scenario_id)
+
+    def _settle_design(self, scenario_id: str) -> None:
+        """A design candidate that succeeded may decide its design's K: the candidates above
+        it are then cancelled (and dropped from the cluster on the next cycle)."""
+        sweep_id = self.store.scenarios.sweep_of(scenario_id)
+        if sweep_id is None:
+            return
+        cancelled = settle_design(self.store, sweep_id)
+        if cancelled:
+            log.info(
+                "design %s decided: cancelled %d candidates above its K",
+                sweep_id,
+                len(cancelled),
+            )
 
     def _fail(self, scenario_id: str, message: str) -> None:
         if self.store.scenarios.fail(scenario_id, message):

@@ -197,8 +197,11 @@ class ScenarioStore:
     ) -> Scenario | None:
         return made_under(s, owner, key, body_sha256, Scenario, "scenario_id")
 
-    def insert(self, s: Session, new: NewScenario, owner: str | None) -> Scenario:
-        """Add one queued scenario inside the caller's transaction."""
+    def insert(
+        self, s: Session, new: NewScenario, owner: str | None, sweep_id: str | None = None
+    ) -> Scenario:
+        """Add one queued scenario (a point of ``sweep_id`` if given) inside the caller's
+        transaction."""
         now = now_utc()
         keys = new.satellite_keys
         cached = set(s.scalars(select(EphemerisEntry.key).where(EphemerisEntry.key.in_(set(keys)))))
@@ -221,6 +224,7 @@ class ScenarioStore:
             data_manifest=new.data_manifest,
             created_at=now,
             owner=owner,
+            sweep_id=sweep_id,
         )
         s.add(scenario)
         s.flush()  # the row exists before anything referring to it (an idempotency record)
@@ -280,6 +284,30 @@ class ScenarioStore:
             s.execute(delete(IdempotencyRecord).where(IdempotencyRecord.scenario_id == scenario_id))
             s.delete(scenario)
             return "deleted"
+
+    def cancel_live(self, scenario_ids: list[str]) -> list[str]:
+        """Cancel those of ``scenario_ids`` still queued or running (one transaction; finished
+        ones are left as they are); returns the ids cancelled."""
+        if not scenario_ids:
+            return []
+        with self.db.write() as s:
+            rows = s.scalars(
+                select(Scenario)
+                .where(Scenario.id.in_(scenario_ids), Scenario.status.in_(LIVE))
+                .with_for_update()
+            ).all()
+            for scenario in rows:
+                scenario.status, scenario.stage, scenario.finished_at = (
+                    ScenarioStatus.CANCELLED,
+                    "cancelled",
+                    now_utc(),
+                )
+            return [scenario.id for scenario in rows]
+
+    def sweep_of(self, scenario_id: str) -> str | None:
+        """The id of the sweep or design the scenario is a point of, if any."""
+        with self.db.read() as s:
+            return s.scalar(select(Scenario.sweep_id).where(Scenario.id == scenario_id))
 
     # --- the dispatcher's view -------------------------------------------------------------
     def live(self) -> list[LiveScenario]:

@@ -49,9 +49,10 @@ class SweepStore:
         def make(s: Session) -> Sweep:
             work = sum(new.satellite_samples for _, new in points)
             scenarios.within_quota(s, owner, quota, len(points), work)
-            made = [scenarios.insert(s, new, owner) for _, new in points]
+            sweep_id = str(uuid.uuid4())
+            made = [scenarios.insert(s, new, owner, sweep_id) for _, new in points]
             sweep = Sweep(
-                id=str(uuid.uuid4()),
+                id=sweep_id,
                 owner=owner,
                 name=name,
                 base=base,

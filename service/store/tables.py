@@ -76,6 +76,8 @@ class Scenario(Base):
     started_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     owner: Mapped[str | None] = mapped_column(String(32), nullable=True, index=True)
+    # the sweep or design it is a point of (no foreign key: the sweep row is written after)
+    sweep_id: Mapped[str | None] = mapped_column(String(36), nullable=True, index=True)
 
 
 class Result(Base):

@@ -64,3 +64,54 @@ def test_designs_deploy_drift_free_by_default():
 
     ((_, body),) = design_bodies(DesignRequest(planes_raan_deg=[0.0], k_min=4, k_max=4))
     assert body["satellites"]["initialisation"] == "mean_elements"
+
+
+def _succeed(store, scenario_id: str) -> None:
+    """Run one stored candidate in-process and store its result, as a worker would."""
+    from service.spec import ScenarioSpec
+    from workers.pipeline import run_scenario
+
+    spec = ScenarioSpec.model_validate(store.scenarios.specs([scenario_id])[scenario_id])
+    _, result = run_scenario(spec)
+    assert store.results.put_results(
+        scenario_id, result.summary, result.series, result.windows, result.schedule
+    )
+
+
+def test_a_decided_design_cancels_the_candidates_above_its_k(client, settings):
+    from service.designs import settle_design
+    from service.store import Store
+
+    request = {**REQUEST, "k_min": 3, "k_max": 6, "requirement": {"access_rate": 0.0}}
+    design = client.post("/v1/designs", json=request).json()
+    ids = {row["k"]: row["scenario_id"] for row in design["rows"]}
+    store = Store(settings)
+    try:
+        assert {store.scenarios.sweep_of(sid) for sid in ids.values()} == {design["id"]}
+        assert settle_design(store, design["id"]) == []  # nothing has finished: undecided
+        _succeed(store, ids[3])  # K = 3 meets the requirement; 4…6 are still queued
+        assert sorted(settle_design(store, design["id"])) == sorted(ids[k] for k in (4, 5, 6))
+        assert settle_design(store, design["id"]) == []  # nothing left to cancel
+    finally:
+        store.close()
+    view = client.get(f"/v1/designs/{design['id']}").json()
+    assert view["chosen_k"] == 3 and view["status"] == "succeeded"
+    assert [row["status"] for row in view["rows"]] == ["succeeded"] + ["cancelled"] * 3
+
+
+def test_a_design_asked_for_its_whole_table_cancels_nothing(client, settings):
+    from service.designs import settle_design
+    from service.store import Store
+
+    request = {**REQUEST, "k_min": 3, "k_max": 4, "requirement": {"access_rate": 0.0}}
+    design = client.post("/v1/designs", json={**request, "stop_when_chosen": False}).json()
+    ids = {row["k"]: row["scenario_id"] for row in design["rows"]}
+    store = Store(settings)
+    try:
+        _succeed(store, ids[3])
+        assert settle_design(store, design["id"]) == []
+    finally:
+        store.close()
+    view = client.get(f"/v1/designs/{design['id']}").json()
+    assert view["chosen_k"] == 3 and view["status"] == "running"  # K = 4 still to run
+    assert [row["status"] for row in view["rows"]] == ["succeeded", "queued"]

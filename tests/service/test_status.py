@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import get_args
 
-from service.api.routes.sweeps import SweepPublic
 from service.api.schemas import Status
 from service.status import FINISHED, LIVE, ScenarioStatus, SweepStatus
+from service.sweeps import SweepPublic
 
 
 def test_the_public_schemas_use_the_status_vocabularies():

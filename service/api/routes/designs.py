@@ -10,11 +10,10 @@ from pydantic import BaseModel
 from service.api.bodies import DesignBody, documents_body
 from service.api.deps import IdempotencyKeyDep, PrincipalDep, SettingsDep, StoreDep, idempotency_of
 from service.api.errors import ProblemError
-from service.api.routes.sweeps import sweep_table_and_base
 from service.designs import DesignRequest, Requirement, chosen_k, design_bodies, meets
-from service.status import ScenarioStatus
+from service.status import LIVE, ScenarioStatus, SweepStatus
 from service.store import Store
-from service.sweeps import submit_points
+from service.sweeps import submit_points, sweep_table_and_base
 
 router = APIRouter(prefix="/v1/designs", tags=["designs"])
 
@@ -52,9 +51,11 @@ def _view(store: Store, design_id: str, owner: str | None) -> DesignPublic:
         for p in table.points
     ]
     chosen = chosen_k([(r.k, r.status, r.metrics) for r in rows], req)
+    finished = not any(r.status in LIVE for r in rows)
     return DesignPublic(
         id=design_id,
-        status=table.status,
+        # decided: the candidates above the chosen K may have been cancelled, not failed
+        status=SweepStatus.SUCCEEDED if chosen is not None and finished else table.status,
         chosen_k=chosen,
         requirement=req.model_dump(),
         rows=rows,

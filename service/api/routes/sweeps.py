@@ -8,7 +8,6 @@ import json
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Query, Request, Response, status
-from pydantic import BaseModel
 
 from service.api.bodies import SweepBody, documents_body
 from service.api.deps import (
@@ -19,9 +18,13 @@ from service.api.deps import (
     idempotency_of,
 )
 from service.api.errors import ProblemError
-from service.status import LIVE, ScenarioStatus, SweepStatus
-from service.store import ResultsNotReady, Store
-from service.sweeps import SweepCreate, create_sweep, metrics_row
+from service.status import SweepStatus
+from service.sweeps import (
+    SweepCreate,
+    SweepPublic,
+    create_sweep,
+    sweep_table,
+)
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
 
@@ -34,30 +37,6 @@ def spreadsheet_safe(value: Any) -> Any:
     if isinstance(value, list | dict):
         return spreadsheet_safe(json.dumps(value))
     return value
-
-
-class SweepPoint(BaseModel):
-    values: dict[str, Any]
-    scenario_id: str
-    status: str
-    metrics: dict[str, float | int | None]
-
-
-class SweepPublic(BaseModel):
-    id: str
-    name: str
-    parameters: list[dict[str, Any]]
-    status: Literal["running", "succeeded", "failed"]
-    points: list[SweepPoint]
-    links: dict[str, str]
-
-
-def _links(sweep_id: str) -> dict[str, str]:
-    return {
-        "self": f"/v1/sweeps/{sweep_id}",
-        "csv": f"/v1/sweeps/{sweep_id}?format=csv",
-        "plot": f"/v1/sweeps/{sweep_id}/plot.png?metric=tracking.mean_efficiency",
-    }
 
 
 @router.post(
@@ -92,52 +71,6 @@ def post_sweep(
     )
     response.headers["Location"] = f"/v1/sweeps/{sweep.id}"
     return sweep_table(store, sweep.id, principal.owner_filter)
-
-
-def sweep_table(store: Store, sweep_id: str, owner: str | None) -> SweepPublic:
-    return sweep_table_and_base(store, sweep_id, owner)[0]
-
-
-def sweep_table_and_base(
-    store: Store, sweep_id: str, owner: str | None
-) -> tuple[SweepPublic, dict]:
-    """The sweep's table and the base it was made from, from one read of the sweep."""
-    sweep, scenarios = store.sweeps.get(sweep_id, owner)
-    points = []
-    for p in sweep.points:
-        sc = scenarios.get(p["scenario_id"])
-        state = sc.status if sc is not None else "deleted"
-        summary = None
-        if state == ScenarioStatus.SUCCEEDED:
-            try:
-                summary, _ = store.results.summary(sc.id)
-            except ResultsNotReady:
-                state = ScenarioStatus.RUNNING
-        points.append(
-            SweepPoint(
-                values=p["values"],
-                scenario_id=p["scenario_id"],
-                status=state,
-                metrics=metrics_row(summary),
-            )
-        )
-    states = {p.status for p in points}
-    overall = (
-        SweepStatus.SUCCEEDED
-        if states == {ScenarioStatus.SUCCEEDED}
-        else SweepStatus.RUNNING
-        if states & set(LIVE)
-        else SweepStatus.FAILED
-    )
-    table = SweepPublic(
-        id=sweep.id,
-        name=sweep.name,
-        parameters=sweep.parameters,
-        status=overall,
-        points=points,
-        links=_links(sweep.id),
-    )
-    return table, sweep.base
 
 
 @router.get(
