@@ -2,9 +2,13 @@
 in-process with the propagation cache, then the same search again with another link and
 requirement (which must take seconds: nothing is propagated again).
 
-Prints the table K → access rate, longest outage, mean efficiencies and the chosen K.
+By default K runs in ascending order and stops at the first K that meets the requirement (the
+rule the service applies too: no larger K can change the smallest meeting one); ``--all``
+evaluates every K for the whole table. Prints the wall time, how many K were evaluated, the
+table K → access rate, longest outage, margin, mean efficiencies and the chosen K.
 
-    .venv/bin/python benchmarks/design.py [--k-min 8] [--k-max 40] [--samples 39360]
+    .venv/bin/python benchmarks/design.py [--initialisation mean_rate] [--all]
+        [--k-min 8] [--k-max 40] [--samples 39360]
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ def main() -> None:
     parser.add_argument("--k-max", type=int, default=40)
     parser.add_argument("--samples", type=int, default=39360)
     parser.add_argument("--initialisation", default="mean_elements")
+    parser.add_argument("--all", action="store_true", help="every K, not stopping at the chosen")
     args = parser.parse_args()
     req = DesignRequest(
         planes_raan_deg=[0, 90, 225, 315],
@@ -38,11 +43,12 @@ def main() -> None:
     )
     cache: dict = {}
     t0 = time.perf_counter()
-    rows = search_in_process(req, cache, stop_at_first=False)
+    rows = search_in_process(req, cache, stop_at_first=not args.all)
     first = time.perf_counter() - t0
     print(
         f"design search, 4 planes, K {args.k_min}..{args.k_max}, {args.samples} samples, "
-        f"degree 50 ({args.initialisation}): {first:.0f} s"
+        f"degree 50 ({args.initialisation}): {first:.0f} s, {len(rows)} K evaluated "
+        f"({sum(k for k, _, _ in rows)} satellites)"
     )
     print(
         "| K | access rate | longest outage (min) | margin (°) | mean ζ tracking | mean ζ fixed |"
@@ -57,7 +63,9 @@ def main() -> None:
     print(f"chosen K for access 1.0: {chosen_k(rows, req.requirement)}")
     relaxed = req.requirement.model_copy(update={"access_rate": 0.99})
     t0 = time.perf_counter()
-    again = search_in_process(req, cache, link={"transmit_power_w": 2000.0}, stop_at_first=False)
+    again = search_in_process(
+        req, cache, link={"transmit_power_w": 2000.0}, stop_at_first=not args.all
+    )
     print(
         f"again with a 2 kW link and access ≥ 0.99: {time.perf_counter() - t0:.1f} s, "
         f"chosen K {chosen_k(again, relaxed)} "
