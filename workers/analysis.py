@@ -9,6 +9,7 @@ the series columns are named in :mod:`workers.mission.series`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -292,16 +293,20 @@ def _windows(
     first = np.array([w.start_index for w in found], dtype=int)
     last = np.array([w.end_index for w in found], dtype=int)
     rise, set_ = events.refine_windows(geo, sat, first, last, valid)
-    rise_s, set_s = (events.offset_s(x, geo.t_tdb_s, spec.step_s) for x in (rise, set_))
+    rise_s, set_s = (
+        [None if math.isnan(x) else x for x in offsets.tolist()]
+        for offsets in (events.offset_s(e, geo.t_tdb_s, spec.step_s) for e in (rise, set_))
+    )
+    highest = np.rad2deg([w.max_elevation_rad for w in found]).tolist()
     return [
         {
             "satellite": w.satellite,
             "start_index": w.start_index,
             "end_index": w.end_index,
             "duration_s": (w.end_index - w.start_index + 1) * spec.step_s,
-            "max_elevation_deg": float(np.rad2deg(w.max_elevation_rad)),
-            "rise_s": None if np.isnan(rise_s[n]) else float(rise_s[n]),
-            "set_s": None if np.isnan(set_s[n]) else float(set_s[n]),
+            "max_elevation_deg": highest[n],
+            "rise_s": rise_s[n],
+            "set_s": set_s[n],
         }
         for n, w in enumerate(found)
     ]

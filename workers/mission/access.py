@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from workers.astro.site import Topocentric
 
@@ -71,19 +72,43 @@ def geometry(
     horizon: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> AccessGeometry:
     """Access geometry of (K, N, 3) satellite positions seen from ``site`` (N samples)."""
-    d = r_sat_km - site.r_km[None, :, :]
-    range_km = np.linalg.norm(d, axis=2)
-    sin_el = np.einsum("knj,nj->kn", d, site.up) / range_km
-    elevation = np.arcsin(np.clip(sin_el, -1.0, 1.0))
-    azimuth = np.mod(
-        np.arctan2(np.einsum("knj,nj->kn", d, site.east), np.einsum("knj,nj->kn", d, site.north)),
-        2 * np.pi,
-    )
+    out = np.empty((3, *r_sat_km.shape[:2]))
+    _look_kernel(
+        np.ascontiguousarray(r_sat_km, dtype=np.float64), site.r_km, site.up, site.east,
+        site.north, out,
+    )  # fmt: skip
+    range_km, elevation, azimuth = out[0], out[1], out[2]
     clear = valid.copy()
     if horizon is not None:
         clear &= elevation >= terrain_horizon_rad(azimuth, *horizon)
     visible = clear & (elevation >= mask_rad)
     return AccessGeometry(range_km, elevation, azimuth, visible, clear)
+
+
+@njit(cache=True, nogil=True)
+def _look_kernel(
+    r_sat_km: np.ndarray,
+    site_r_km: np.ndarray,
+    up: np.ndarray,
+    east: np.ndarray,
+    north: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Range (km), elevation ε = asin(d·û/|d|) and azimuth A = atan2(d·ê, d·n̂) ∈ [0, 2π) (rad)
+    of (K, N, 3) positions from the site at each of the N samples, into ``out[0..2]``."""
+    for k in range(r_sat_km.shape[0]):
+        for n in range(r_sat_km.shape[1]):
+            dd = du = de = dn = 0.0
+            for i in range(3):
+                d = r_sat_km[k, n, i] - site_r_km[n, i]
+                dd += d * d
+                du += d * up[n, i]
+                de += d * east[n, i]
+                dn += d * north[n, i]
+            rng = np.sqrt(dd)
+            out[0, k, n] = rng
+            out[1, k, n] = np.arcsin(min(1.0, max(-1.0, du / rng)))
+            out[2, k, n] = np.mod(np.arctan2(de, dn), 2.0 * np.pi)
 
 
 def best_elevation_rad(geo: AccessGeometry) -> np.ndarray:
@@ -97,12 +122,15 @@ def windows(visible: np.ndarray, elevation_rad: np.ndarray) -> list[Window]:
     """Contiguous runs of visibility per satellite, in order of satellite then time."""
     out: list[Window] = []
     for k in range(visible.shape[0]):
-        padded = np.concatenate([[False], visible[k], [False]]).astype(np.int8)
-        edges = np.diff(padded)
-        for start, stop in zip(
-            np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True
-        ):
-            out.append(
-                Window(k + 1, int(start), int(stop - 1), float(elevation_rad[k, start:stop].max()))
-            )
+        edges = np.diff(np.concatenate([[False], visible[k], [False]]).astype(np.int8))
+        starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+        if starts.size == 0:
+            continue
+        # the highest elevation of each run: maxima over [start, stop) in one call
+        bounds = np.column_stack([starts, stops]).ravel()
+        highest = np.maximum.reduceat(np.append(elevation_rad[k], -np.inf), bounds)[::2]
+        out += [
+            Window(k + 1, a, b - 1, e)
+            for a, b, e in zip(starts.tolist(), stops.tolist(), highest.tolist(), strict=True)
+        ]
     return out

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from workers.astro.site import Topocentric
 from workers.mission.access import terrain_horizon_rad
@@ -73,30 +74,60 @@ class EventGeometry:
         return elevation - floor
 
     def _look(self, sat: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        t = np.asarray(t, dtype=float)
-        h = self.t_tdb_s[1] - self.t_tdb_s[0]
-        j = np.clip(np.floor((t - self.t_tdb_s[0]) / h).astype(int), 0, self.t_tdb_s.size - 2)
-        s = ((t - self.t_tdb_s[j]) / h)[:, None]
-        r0, r1 = self.r_km[sat, j], self.r_km[sat, j + 1]
-        v0, v1 = self.v_km_s[sat, j], self.v_km_s[sat, j + 1]
-        r = (
-            (2 * s**3 - 3 * s**2 + 1) * r0
-            + (s**3 - 2 * s**2 + s) * h * v0
-            + (-2 * s**3 + 3 * s**2) * r1
-            + (s**3 - s**2) * h * v1
+        out = np.empty((3, np.size(t)))
+        look_kernel(
+            self.t_tdb_s,
+            self.r_km,
+            self.v_km_s,
+            self.site.r_km,
+            self.site.up,
+            self.site.east,
+            self.site.north,
+            np.ascontiguousarray(sat, dtype=np.int64),
+            np.ascontiguousarray(t, dtype=np.float64),
+            out,
         )
-        site_r, up, east, north = (
-            (1.0 - s) * values[j] + s * values[j + 1]
-            for values in (self.site.r_km, self.site.up, self.site.east, self.site.north)
-        )
-        d = r - site_r
-        range_km = np.linalg.norm(d, axis=1)
-        elevation = np.arcsin(np.clip(np.einsum("nj,nj->n", d, up) / range_km, -1.0, 1.0))
-        azimuth = np.mod(
-            np.arctan2(np.einsum("nj,nj->n", d, east), np.einsum("nj,nj->n", d, north)),
-            2 * np.pi,
-        )
-        return elevation, azimuth, range_km
+        return out[0], out[1], out[2]
+
+
+@njit(cache=True, nogil=True)
+def look_kernel(
+    t_tdb_s: np.ndarray,
+    r_km: np.ndarray,
+    v_km_s: np.ndarray,
+    site_r_km: np.ndarray,
+    up: np.ndarray,
+    east: np.ndarray,
+    north: np.ndarray,
+    sat: np.ndarray,
+    t: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Elevation (rad), azimuth (rad, [0, 2π)) and range (km) of satellite ``sat[q]`` at
+    ``t[q]`` into ``out[:, q]``: the Hermite position and the linear site of the module
+    docstring, ε = asin(d·û/|d|), A = atan2(d·ê, d·n̂), d the site-to-satellite vector."""
+    h = t_tdb_s[1] - t_tdb_s[0]
+    last = t_tdb_s.size - 2
+    for q in range(t.size):
+        j = min(max(int(np.floor((t[q] - t_tdb_s[0]) / h)), 0), last)
+        s = (t[q] - t_tdb_s[j]) / h
+        s2, s3 = s * s, s * s * s
+        h00, h10 = 2.0 * s3 - 3.0 * s2 + 1.0, (s3 - 2.0 * s2 + s) * h
+        h01, h11 = -2.0 * s3 + 3.0 * s2, (s3 - s2) * h
+        k = sat[q]
+        dd = du = de = dn = 0.0
+        for i in range(3):
+            r = h00 * r_km[k, j, i] + h10 * v_km_s[k, j, i]
+            r += h01 * r_km[k, j + 1, i] + h11 * v_km_s[k, j + 1, i]
+            d = r - ((1.0 - s) * site_r_km[j, i] + s * site_r_km[j + 1, i])
+            dd += d * d
+            du += d * ((1.0 - s) * up[j, i] + s * up[j + 1, i])
+            de += d * ((1.0 - s) * east[j, i] + s * east[j + 1, i])
+            dn += d * ((1.0 - s) * north[j, i] + s * north[j + 1, i])
+        rng = np.sqrt(dd)
+        out[0, q] = np.arcsin(min(1.0, max(-1.0, du / rng)))
+        out[1, q] = np.mod(np.arctan2(de, dn), 2.0 * np.pi)
+        out[2, q] = rng
 
 
 def _bisect(

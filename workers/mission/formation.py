@@ -9,6 +9,7 @@ the slope of a least-squares line through the unwrapped u(t) (rad/s).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 __all__ = [
     "argument_of_latitude_rad",
@@ -16,6 +17,7 @@ __all__ = [
     "mean_rate_rad_s",
     "phase_deviation_deg",
     "slot_deviation_deg",
+    "unwrapped_rad",
 ]
 
 
@@ -25,26 +27,59 @@ def argument_of_latitude_rad(r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray
 
     With ĥ = h/|h|, h = r × v, and the node n̂ = ẑ × ĥ / |ẑ × ĥ| = (−ĥy, ĥx, 0)/√(ĥx² + ĥy²)
     (x̂ for an equatorial orbit): u = atan2(r·(ĥ × n̂), r·n̂), with r·(ĥ × n̂) = ĥ·(n̂ × r).
-    Written out by components (no ``np.cross``: this runs on every sample of every
-    satellite)."""
-    rx, ry, rz = r_km[..., 0], r_km[..., 1], r_km[..., 2]
-    vx, vy, vz = v_km_s[..., 0], v_km_s[..., 1], v_km_s[..., 2]
-    hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
-    h = np.sqrt(hx * hx + hy * hy + hz * hz)
-    still = h == 0
-    h = np.where(still, 1.0, h)
-    hx, hy, hz = (
-        np.where(still, 0.0, hx / h),
-        np.where(still, 0.0, hy / h),
-        np.where(still, 1.0, hz / h),
-    )
-    nxy = np.sqrt(hx * hx + hy * hy)
-    equatorial = nxy <= 1e-12
-    nxy = np.where(equatorial, 1.0, nxy)
-    nx, ny = np.where(equatorial, 1.0, -hy / nxy), np.where(equatorial, 0.0, hx / nxy)
-    along = rx * nx + ry * ny
-    across = hx * ny * rz - hy * nx * rz + hz * (nx * ry - ny * rx)
-    return np.arctan2(across, along)
+    Compiled, one state at a time (this runs on every sample of every satellite)."""
+    r = np.ascontiguousarray(r_km, dtype=np.float64).reshape(-1, 3)
+    v = np.ascontiguousarray(v_km_s, dtype=np.float64).reshape(-1, 3)
+    out = np.empty(r.shape[0])
+    _argument_of_latitude_kernel(r, v, out)
+    return out.reshape(np.shape(r_km)[:-1])
+
+
+@njit(cache=True, nogil=True)
+def _argument_of_latitude_kernel(r: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+    for k in range(r.shape[0]):
+        rx, ry, rz = r[k, 0], r[k, 1], r[k, 2]
+        vx, vy, vz = v[k, 0], v[k, 1], v[k, 2]
+        hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+        h = np.sqrt(hx * hx + hy * hy + hz * hz)
+        if h == 0.0:
+            hx, hy, hz = 0.0, 0.0, 1.0
+        else:
+            hx, hy, hz = hx / h, hy / h, hz / h
+        nxy = np.sqrt(hx * hx + hy * hy)
+        if nxy <= 1e-12:
+            nx, ny = 1.0, 0.0
+        else:
+            nx, ny = -hy / nxy, hx / nxy
+        along = rx * nx + ry * ny
+        across = hx * ny * rz - hy * nx * rz + hz * (nx * ry - ny * rx)
+        out[k] = np.arctan2(across, along)
+
+
+def unwrapped_rad(u_rad: np.ndarray) -> np.ndarray:
+    """(K, N) angles made continuous along the last axis: ``np.unwrap`` (a step of π or more
+    is taken as a wrap, corrected by the multiple of 2π that brings it into [−π, π)),
+    compiled, with the same sums in the same order."""
+    u = np.ascontiguousarray(u_rad, dtype=np.float64)
+    out = np.empty_like(u)
+    _unwrap_kernel(u.reshape(-1, u.shape[-1]), out.reshape(-1, u.shape[-1]))
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _unwrap_kernel(u: np.ndarray, out: np.ndarray) -> None:
+    two_pi = 2.0 * np.pi
+    for k in range(u.shape[0]):
+        correction = 0.0
+        out[k, 0] = u[k, 0]
+        for n in range(1, u.shape[1]):
+            d = u[k, n] - u[k, n - 1]
+            if abs(d) >= np.pi:
+                wrapped = np.mod(d + np.pi, two_pi) - np.pi
+                if wrapped == -np.pi and d > 0:
+                    wrapped = np.pi
+                correction += wrapped - d
+            out[k, n] = u[k, n] + correction
 
 
 def mean_rate_rad_s(t_s: np.ndarray, r_km: np.ndarray, v_km_s: np.ndarray) -> np.ndarray:
@@ -54,7 +89,7 @@ def mean_rate_rad_s(t_s: np.ndarray, r_km: np.ndarray, v_km_s: np.ndarray) -> np
 
 def mean_rate_of_u_rad_s(t_s: np.ndarray, u_rad: np.ndarray) -> np.ndarray:
     """Least-squares slope of (K, N) arguments of latitude (wrapped) over ``t_s``: (K,) rad/s."""
-    u = np.unwrap(u_rad, axis=-1)
+    u = unwrapped_rad(u_rad)
     t = t_s - t_s.mean()
     return (u - u.mean(axis=-1, keepdims=True)) @ t / (t @ t)
 
@@ -89,7 +124,7 @@ def slot_deviation_deg(u_rad: np.ndarray, plane: np.ndarray) -> tuple[np.ndarray
     whole constellation: its departure is Δu_k(t) − mean_j Δu_j(t), Δu = u(t) − u(0) unwrapped,
     for (K, N) arguments of latitude ``u_rad``. Unlike the neighbour spacing this sees planes
     drifting against each other, which is what breaks a sparse layout's coverage."""
-    advance = np.unwrap(u_rad, axis=-1)
+    advance = unwrapped_rad(u_rad)
     advance -= advance[:, :1]
     departure = np.degrees(np.abs(advance - advance.mean(axis=0)))
     per_plane = {int(p): float(departure[plane == p].max()) for p in np.unique(plane)}

@@ -49,32 +49,39 @@ def schedule(
         for name, values in efficiency.items()
     }
 
+    # Plain Python numbers column by column (one tolist() each), then one dict per row.
+    start_l, end_l, first_l, last_l = start.tolist(), end.tolist(), first.tolist(), last.tolist()
+
     def row(r: int) -> dict[str, Any]:
         return {
-            "start_s": float(start[r]),
-            "end_s": float(end[r]),
-            "duration_s": float(end[r] - start[r]),
-            "first_sample": int(first[r]),
-            "last_sample": int(last[r]),
-            "samples": int(last[r] - first[r] + 1),
+            "start_s": start_l[r],
+            "end_s": end_l[r],
+            "duration_s": end_l[r] - start_l[r],
+            "first_sample": first_l[r],
+            "last_sample": last_l[r],
+            "samples": last_l[r] - first_l[r] + 1,
         }
 
+    sat_l = satellite.tolist()
+    el0_l, el1_l = np.rad2deg(el0).tolist(), np.rad2deg(el1).tolist()
+    z0_l, z1_l = z0.tolist(), z1.tolist()
+    panel_l = {name: (mean.tolist(), low.tolist()) for name, (mean, low) in panels.items()}
     intervals = [
         {
-            "satellite": int(satellite[r]),
-            **row(int(r)),
-            "start_elevation_deg": float(np.rad2deg(el0[n])),
-            "end_elevation_deg": float(np.rad2deg(el1[n])),
-            "start_range_km": float(z0[n]),
-            "end_range_km": float(z1[n]),
+            "satellite": sat_l[r],
+            **row(r),
+            "start_elevation_deg": el0_l[n],
+            "end_elevation_deg": el1_l[n],
+            "start_range_km": z0_l[n],
+            "end_range_km": z1_l[n],
             "panels": {
-                name: {"mean_efficiency": float(mean[n]), "min_efficiency": float(low[n])}
-                for name, (mean, low) in panels.items()
+                name: {"mean_efficiency": mean[n], "min_efficiency": low[n]}
+                for name, (mean, low) in panel_l.items()
             },
         }
-        for n, r in enumerate(beams)
+        for n, r in enumerate(beams.tolist())
     ]
-    outages = [row(int(r)) for r in np.flatnonzero(satellite == 0)]
+    outages = [row(r) for r in np.flatnonzero(satellite == 0).tolist()]
     handovers = int(np.count_nonzero((boundary.before > 0) & (boundary.after > 0)))
     return {
         "intervals": intervals,
