@@ -1,5 +1,6 @@
 """Sweep benchmark: a 20-point link-only sweep on ``paper-40-quad`` once its propagation is
-done (target < 10 s), against a live ``lunarbeam serve`` (SQLite, two embedded workers).
+done (target < 10 s), against a live ``lunarbeam serve`` (SQLite, two embedded workers of one
+thread, propagation tasks of 20 satellites).
 
 First the preset itself runs (full propagation, about a minute); then a sweep of transmit
 power × telescope aperture (5 × 4 points) is posted and timed until its table is complete.
@@ -29,6 +30,7 @@ def main() -> None:
             f"sqlite:///{tmp}/sweep.db",
             LUNARBEAM_EMBEDDED_WORKERS="2",
             LUNARBEAM_WORKER_THREADS="1",
+            LUNARBEAM_BATCH_SATELLITES="20",  # one task of 20 per worker (the tests' 2 is tiny)
         ) as base,
     ):
         with httpx.Client(base_url=base, timeout=60.0) as client:

@@ -30,7 +30,7 @@ __all__ = ["CompileKernels", "compile_kernels"]
 log = logging.getLogger("lunarbeam.worker")
 
 _TINY = {
-    "samples": 3,
+    "samples": 9,  # enough steps that every method reaches its chunk kernel (k = 8)
     "force_model": {
         "gravity": {"degree": 4, "order": 4},
         "srp": {"enabled": True},
@@ -50,15 +50,20 @@ def _tiny_specs() -> list[ScenarioSpec]:
     return [ScenarioSpec.model_validate(body) for body in ({**four, **_TINY}, single)]
 
 
-def compile_kernels() -> float:
-    """Run the tiny scenarios (compiling what the cache folder lacks) and write the marker;
-    returns the seconds it took."""
+def warm_kernels() -> float:
+    """Run the tiny scenarios: compile what the kernel cache folder lacks, or else load the
+    kernels (and the data files) into this process; returns the seconds it took."""
     from workers.pipeline import run_scenario
 
     start = time.perf_counter()
     for spec in _tiny_specs():
         run_scenario(spec)
-    seconds = time.perf_counter() - start
+    return time.perf_counter() - start
+
+
+def compile_kernels() -> float:
+    """:func:`warm_kernels`, then write the marker; returns the seconds it took."""
+    seconds = warm_kernels()
     compiled_marker().parent.mkdir(parents=True, exist_ok=True)
     compiled_marker().write_text(
         json.dumps(
@@ -73,18 +78,27 @@ def compile_kernels() -> float:
 
 
 class CompileKernels(WorkerPlugin):
-    """On each worker that joins: compile the kernels in the background unless its kernel
-    cache folder is compiled already."""
+    """On each worker that joins, in the background: compile the kernels if its kernel cache
+    folder is not compiled yet, else load them, so that the first scenario it runs pays
+    neither (loading takes a few seconds per process: the first scenario after a start would
+    otherwise take several times as long as the next)."""
 
     name = "lunarbeam-compile-kernels"
 
+    def __init__(self, *, load: bool = True) -> None:
+        self.load = load  # off for workers that are threads of an already warm process
+
     def setup(self, worker: Any) -> None:
-        if kernels_compiled():
+        compiled = kernels_compiled()
+        if compiled and not self.load:
             return
-        threading.Thread(target=_compile_logged, name=self.name, daemon=True).start()
+        threading.Thread(target=_warm_logged, args=(compiled,), name=self.name, daemon=True).start()
 
 
-def _compile_logged() -> None:
+def _warm_logged(compiled: bool) -> None:
+    if compiled:
+        log.info("numerical kernels loaded in %.1f s", warm_kernels())
+        return
     log.warning("compiling the numerical kernels (first start of this version), about a minute")
     seconds = compile_kernels()
     log.warning("numerical kernels compiled in %.0f s", seconds)

@@ -74,13 +74,14 @@ class Engine:
 
     def _connect(self) -> None:
         self.cluster = open_cluster(self.settings, processes=self.processes)
-        self._compile_on_workers(self.cluster.client)
+        self._compile_on_workers(self.cluster.client, load=self.processes)
         self.dispatcher = Dispatcher(self.settings, self.store, self.cluster.client)
 
     @staticmethod
-    def _compile_on_workers(client: Any) -> None:
+    def _compile_on_workers(client: Any, *, load: bool) -> None:
         """Every worker, now and joining later, compiles the kernels in the background if its
-        cache folder lacks them (``workers.warmup.CompileKernels``)."""
+        cache folder lacks them, and with ``load`` (worker processes) loads them otherwise
+        (``workers.warmup.CompileKernels``)."""
         from workers.warmup import CompileKernels
 
         if not kernels_compiled():
@@ -89,7 +90,7 @@ class Engine:
                 "the workers compile them now (about a minute; /readyz says kernels: "
                 "compiling); `lunarbeam compile` at install avoids the wait"
             )
-        client.register_plugin(CompileKernels())
+        client.register_plugin(CompileKernels(load=load))
 
     def _run(self) -> None:
         backoff = 0.5

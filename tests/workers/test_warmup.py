@@ -14,11 +14,13 @@ WORKERS = Path(__file__).resolve().parents[2] / "workers"
 
 
 def _kernels() -> set[str]:
-    """module.function of every ``@njit`` function under workers/."""
+    """module.function of every ``@njit`` function under workers/ (but those inlined into their
+    callers, ``inline="always"``, which have no cache entry of their own)."""
     found = set()
     for path in WORKERS.rglob("*.py"):
-        for name in re.findall(r"@njit\([^)]*\)\s*\ndef (\w+)", path.read_text()):
-            found.add(f"{path.stem}.{name}")
+        for options, name in re.findall(r"@njit\(([^)]*)\)\s*\ndef (\w+)", path.read_text()):
+            if 'inline="always"' not in options:
+                found.add(f"{path.stem}.{name}")
     return found
 
 
