@@ -160,12 +160,13 @@ def chosen_k(rows: list[tuple[int, str, dict[str, Any]]], req: Requirement) -> i
 def settle_design(store: Store, sweep_id: str) -> list[str]:
     """If ``sweep_id`` is a design with ``stop_when_chosen`` whose chosen K is decided, cancel
     its unfinished candidates above that K; returns the scenario ids cancelled."""
-    table, base = sweep_table_and_base(store, sweep_id, None)
-    if "design" not in base:
+    sweep, _ = store.sweeps.get(sweep_id)  # a plain sweep stops here, its summaries unread
+    if "design" not in sweep.base:
         return []
-    req = DesignRequest.model_validate(base["design"])
+    req = DesignRequest.model_validate(sweep.base["design"])
     if not req.stop_when_chosen:
         return []
+    table, _ = sweep_table_and_base(store, sweep_id, None)
     chosen = chosen_k([(p.values["K"], p.status, p.metrics) for p in table.points], req.requirement)
     if chosen is None:
         return []
