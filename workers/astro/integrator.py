@@ -28,7 +28,13 @@ from workers.astro.forces.model import (
     gravity_kernel,
 )
 
-__all__ = ["check_impacts", "evaluate_corrected", "integrate_chunk", "start_history"]
+__all__ = [
+    "check_impacts",
+    "evaluate_corrected",
+    "integrate_chunk",
+    "push_history",
+    "start_history",
+]
 
 
 @njit(cache=True, nogil=True)
@@ -70,6 +76,14 @@ def check_impacts(
             if not rr > impact_radius_km:  # also catches a non-finite radius
                 alive[k] = False
                 impact_t[k] = t
+
+
+@njit(cache=True, nogil=True)
+def push_history(hist: np.ndarray, newest: np.ndarray) -> None:
+    """Shift a (k, n, 3) history, newest first, one place older and put ``newest`` first."""
+    for j in range(hist.shape[0] - 1, 0, -1):
+        hist[j] = hist[j - 1]
+    hist[0] = newest
 
 
 @njit(cache=True, nogil=True)
@@ -198,11 +212,8 @@ def integrate_chunk(
         t += h
         check_impacts(t, r, alive, impact_t, impact_radius_km)
         evaluate_corrected(t, r, rp, ap, alive, fm, corrector_degree, g_new, g_old, a_new)
-        for j in range(k - 1, 0, -1):
-            hist_v[j] = hist_v[j - 1]
-            hist_a[j] = hist_a[j - 1]
-        hist_v[0] = v
-        hist_a[0] = a_new
+        push_history(hist_v, v)
+        push_history(hist_a, a_new)
         g = first_step + step + 1
         if g % every == 0:
             out_r[g // every] = r

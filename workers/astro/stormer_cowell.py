@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from workers.astro.forces.model import CompiledForceModel, accelerations_kernel
-from workers.astro.integrator import check_impacts, evaluate_corrected
+from workers.astro.integrator import check_impacts, evaluate_corrected, push_history
 
 __all__ = ["integrate_chunk_sc", "velocity_kernel"]
 
@@ -98,9 +98,7 @@ def integrate_chunk_sc(
         t += h
         check_impacts(t, r, alive, impact_t, impact_radius_km)
         evaluate_corrected(t, r, rp, ap, alive, fm, corrector_degree, g_new, g_old, a_new)
-        for j in range(k - 1, 0, -1):
-            hist_a[j] = hist_a[j - 1]
-        hist_a[0] = a_new
+        push_history(hist_a, a_new)
         g = first_step + step + 1
         if g % every == 0:
             out_r[g // every] = r
