@@ -9,6 +9,7 @@ the series columns are named in :mod:`workers.mission.series`.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -37,11 +38,19 @@ from workers.mission.formation import (
     phase_deviation_deg,
     slot_deviation_deg,
 )
+from workers.mission.rows import building_rows
 from workers.mission.schedule import schedule
 from workers.satellites import element_set
 from workers.spec_adapters import field_gm_km3_s2, link_parameters, panel_model
 
-__all__ = ["AnalysisResult", "analyse"]
+__all__ = [
+    "POWER_FIELDS",
+    "AnalysisResult",
+    "Geometry",
+    "analyse",
+    "analyse_geometry",
+    "geometry_key",
+]
 
 Score = Callable[[np.ndarray, np.ndarray], np.ndarray]
 Horizon = tuple[np.ndarray, np.ndarray] | None
@@ -72,15 +81,76 @@ class _Beaming:
         return self.chosen > 0
 
 
-def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
-    """Access, selection, link and metrics for a propagated scenario (numpy, no I/O)."""
+# Scenario fields that only the power stage reads (the link, the receiver and its panels,
+# the battery) or that no stage reads (the name): scenarios that differ in nothing else share
+# their geometry, unless the selection rule itself weighs power.
+POWER_FIELDS = frozenset({"name", "link", "receiver", "panels", "fixed_model", "battery"})
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """The stage of the analysis that does not depend on the link: who sees the site and who
+    is chosen to beam, the formation, the visibility windows and the refined boundaries of the
+    beaming intervals. A sweep over link parameters computes it once (``geometry_key``)."""
+
+    event_geometry: events.EventGeometry
+    beam: _Beaming
+    boundary: events.Boundary
+    columns: dict[str, np.ndarray]
+    access: AccessPublic
+    handovers: int
+    impacted_satellites: list[int]
+    initialisation: InitialisationPublic
+    formation: FormationPublic | None
+    windows: list[dict[str, Any]]
+
+
+def geometry_key(spec: ScenarioSpec) -> str:
+    """What the geometry of ``spec`` depends on besides its ephemerides, as canonical JSON:
+    the whole scenario less ``POWER_FIELDS`` (the whole scenario when the selection rule is
+    ``max_power``, which weighs the link). Two scenarios with equal keys and ephemerides have
+    equal geometries."""
+    exclude = set(POWER_FIELDS) if spec.selection.rule == "min_range" else {"name"}
+    return json.dumps(spec.model_dump(mode="json", exclude=exclude), sort_keys=True)
+
+
+def analyse(spec: ScenarioSpec, eph: Ephemeris, shared: Geometry | None = None) -> AnalysisResult:
+    """Access, selection, link and metrics for a propagated scenario (numpy, no I/O);
+    ``shared`` is the geometry of a scenario with the same ``geometry_key`` and ephemerides,
+    if one was computed already."""
+    geometry = shared if shared is not None else analyse_geometry(spec, eph)
+    params = link_parameters(spec)
+    beam = geometry.beam
+    columns = dict(geometry.columns)
+    panels = _panels(spec, params, beam, columns)
+    battery = _battery(spec, columns)
+    summary = SummaryPublic(
+        samples=int(spec.samples),
+        step_s=spec.step_s,
+        access=geometry.access,
+        handovers=geometry.handovers,
+        panels=panels,
+        battery=battery,
+        impacted_satellites=geometry.impacted_satellites,
+        initialisation=geometry.initialisation,
+        formation=geometry.formation,
+    )
+    efficiency = {p: columns[series.efficiency(p)] for p in spec.panels}
+    plan = schedule(
+        beam.chosen, geometry.boundary, geometry.event_geometry, spec.step_s, efficiency
+    )
+    _refuse_non_finite(columns)
+    return AnalysisResult(summary, columns, geometry.windows, plan)
+
+
+def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
+    """The link-independent stage of ``analyse``: access, selection, formation, windows and
+    the beaming boundaries."""
     surface, horizon = _site(spec)
     site = surface.in_icrf(eph.t_tdb_s)
-    geo = access.geometry(
-        eph.r_km, eph.valid, site, np.deg2rad(spec.site.elevation_mask_deg), horizon
-    )
-    params = link_parameters(spec)
-    score_of = _selection_score(spec, params)
+    mask_rad = np.deg2rad(spec.site.elevation_mask_deg)
+    geo = access.geometry(eph.r_km, eph.valid, site, mask_rad, horizon)
+    score_of = _selection_score(spec, link_parameters(spec))
     beam = _beaming(spec, geo, score_of)
     columns: dict[str, np.ndarray] = {
         series.SELECTED_SATELLITE: beam.chosen.astype(np.int32),
@@ -89,42 +159,30 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
         series.ELEVATION_DEG: np.rad2deg(beam.elevation_rad),
         series.VISIBLE_COUNT: geo.visible.sum(axis=0).astype(np.int32),
     }
-    panels = _panels(spec, params, beam, columns)
-    battery = _battery(spec, columns)
     formation = None
     if spec.satellites.oem is None:
         formation, formation_columns = _formation(spec, eph)
         columns.update(formation_columns)
-    summary = SummaryPublic(
-        samples=int(spec.samples),
-        step_s=spec.step_s,
+    event_geometry = events.EventGeometry(
+        eph.t_tdb_s, eph.r_km, eph.v_km_s, site, mask_rad, horizon
+    )
+    return Geometry(
+        event_geometry=event_geometry,
+        beam=beam,
+        boundary=events.refine_boundaries(
+            event_geometry, beam.chosen, geo.visible, eph.valid, score_of
+        ),
+        columns=columns,
         access=AccessPublic(
             **metrics.access_summary(beam.linked, spec.step_s),
             min_best_elevation_deg=float(np.degrees(access.best_elevation_rad(geo).min())),
         ),
         handovers=selection.count_handovers(beam.chosen),
-        panels=panels,
-        battery=battery,
         impacted_satellites=[int(k + 1) for k in np.flatnonzero(eph.impact_index >= 0)],
         initialisation=_initialisation(spec, eph),
         formation=formation,
+        windows=_windows(spec, event_geometry, geo, eph.valid),
     )
-    event_geometry = events.EventGeometry(
-        eph.t_tdb_s,
-        eph.r_km,
-        eph.v_km_s,
-        site,
-        np.deg2rad(spec.site.elevation_mask_deg),
-        horizon,
-    )
-    windows = _windows(spec, event_geometry, geo, eph.valid)
-    boundary = events.refine_boundaries(
-        event_geometry, beam.chosen, geo.visible, eph.valid, score_of
-    )
-    efficiency = {p: columns[series.efficiency(p)] for p in spec.panels}
-    plan = schedule(beam.chosen, boundary, event_geometry, spec.step_s, efficiency)
-    _refuse_non_finite(columns)
-    return AnalysisResult(summary, columns, windows, plan)
 
 
 def _site(spec: ScenarioSpec) -> tuple[Site, Horizon]:
@@ -233,9 +291,12 @@ def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, dic
     series (satellites that impacted are left out)."""
     els = element_set(spec)
     flying = eph.impact_index < 0
-    radius = np.linalg.norm(eph.r_km, axis=2)
+    radius = np.sqrt(np.einsum("knj,knj->kn", eph.r_km, eph.r_km))
     altitude = radius[eph.valid] - R_MOON_MEAN_KM
-    u = argument_of_latitude_rad(eph.r_km[flying], eph.v_km_s[flying])
+    if flying.all():  # no copies of the (K, N, 3) states when none impacted (the usual case)
+        u = argument_of_latitude_rad(eph.r_km, eph.v_km_s)
+    else:
+        u = argument_of_latitude_rad(eph.r_km[flying], eph.v_km_s[flying])
     deviation = np.zeros(eph.t_tdb_s.size)
     slot = np.zeros(eph.t_tdb_s.size)
     by_plane: dict[str, float] = {}
@@ -298,18 +359,19 @@ def _windows(
         for offsets in (events.offset_s(e, geo.t_tdb_s, spec.step_s) for e in (rise, set_))
     )
     highest = np.rad2deg([w.max_elevation_rad for w in found]).tolist()
-    return [
-        {
-            "satellite": w.satellite,
-            "start_index": w.start_index,
-            "end_index": w.end_index,
-            "duration_s": (w.end_index - w.start_index + 1) * spec.step_s,
-            "max_elevation_deg": highest[n],
-            "rise_s": rise_s[n],
-            "set_s": set_s[n],
-        }
-        for n, w in enumerate(found)
-    ]
+    with building_rows():
+        return [
+            {
+                "satellite": w.satellite,
+                "start_index": w.start_index,
+                "end_index": w.end_index,
+                "duration_s": (w.end_index - w.start_index + 1) * spec.step_s,
+                "max_elevation_deg": highest[n],
+                "rise_s": rise_s[n],
+                "set_s": set_s[n],
+            }
+            for n, w in enumerate(found)
+        ]
 
 
 def _refuse_non_finite(columns: dict[str, np.ndarray]) -> None:

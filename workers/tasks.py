@@ -37,7 +37,7 @@ from sqlalchemy.exc import OperationalError
 from service.settings import Settings, get_settings
 from service.spec import ScenarioSpec
 from service.store import Store, StoredEphemeris
-from workers.analysis import analyse
+from workers.analysis import Geometry, analyse, analyse_geometry, geometry_key
 from workers.astro.propagation import Ephemeris, PropagationCancelled
 from workers.pipeline import propagate_batch
 from workers.records import ephemeris_from_rows, records_of
@@ -195,6 +195,7 @@ def propagate_task(
 
 
 _LAST_EPHEMERIS: dict[tuple[str, ...], Ephemeris] = {}
+_LAST_GEOMETRY: dict[tuple[tuple[str, ...], str], Geometry] = {}
 _RECENT: OrderedDict[str, StoredEphemeris] = OrderedDict()
 RECENT_BYTES = 512 * 1024**2
 
@@ -215,8 +216,9 @@ def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Epheme
     the others from the database. The last set is kept too, since the points of a sweep (and
     reruns with another link) analyse the same satellites."""
     wanted = tuple(keys)
-    if wanted in _LAST_EPHEMERIS:
-        return _LAST_EPHEMERIS[wanted]
+    last = _LAST_EPHEMERIS.get(wanted)  # one lookup: another task thread may clear it
+    if last is not None:
+        return last
     stored = {k: _RECENT[k] for k in keys if k in _RECENT}
     if len(stored) < len(set(keys)):
         stored.update(store.results.get_ephemerides([k for k in keys if k not in stored]))
@@ -227,6 +229,18 @@ def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Epheme
     _LAST_EPHEMERIS.clear()
     _LAST_EPHEMERIS[wanted] = eph
     return eph
+
+
+def _geometry_for(scenario: ScenarioSpec, keys: list[str], eph: Ephemeris) -> Geometry:
+    """The scenario's link-independent geometry, kept for the next scenario with the same
+    ephemerides and ``geometry_key`` (the other points of a sweep over the link)."""
+    wanted = (tuple(keys), geometry_key(scenario))
+    geometry = _LAST_GEOMETRY.get(wanted)  # one lookup: another task thread may clear it
+    if geometry is None:
+        geometry = analyse_geometry(scenario, eph)
+        _LAST_GEOMETRY.clear()
+        _LAST_GEOMETRY[wanted] = geometry
+    return geometry
 
 
 def analyse_task(
@@ -249,7 +263,7 @@ def analyse_task(
             settings, lambda: _ephemeris_for(store, satellite_keys, grid_of(scenario).t_tdb_s)
         )
         _emit(key, "progress", fraction=0.3)
-        result = analyse(scenario, eph)
+        result = analyse(scenario, eph, _geometry_for(scenario, satellite_keys, eph))
         _emit(key, "progress", fraction=0.8)
         wrote = _with_database(
             settings,

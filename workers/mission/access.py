@@ -28,12 +28,10 @@ __all__ = [
 
 @dataclass(frozen=True)
 class AccessGeometry:
-    """Per satellite and sample, shape (K, N): range (km), elevation and azimuth (rad), and
-    visibility."""
+    """Per satellite and sample, shape (K, N): range (km), elevation (rad), and visibility."""
 
     range_km: np.ndarray
     elevation_rad: np.ndarray
-    azimuth_rad: np.ndarray
     visible: np.ndarray
     clear: np.ndarray  # flying and above the terrain horizon (the elevation mask aside)
 
@@ -71,18 +69,19 @@ def geometry(
     mask_rad: float,
     horizon: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> AccessGeometry:
-    """Access geometry of (K, N, 3) satellite positions seen from ``site`` (N samples)."""
-    out = np.empty((3, *r_sat_km.shape[:2]))
+    """Access geometry of (K, N, 3) satellite positions seen from ``site`` (N samples); the
+    azimuths are computed only for a terrain horizon, the one thing that needs them."""
+    out = np.empty((2 if horizon is None else 3, *r_sat_km.shape[:2]))
     _look_kernel(
         np.ascontiguousarray(r_sat_km, dtype=np.float64), site.r_km, site.up, site.east,
         site.north, out,
     )  # fmt: skip
-    range_km, elevation, azimuth = out[0], out[1], out[2]
+    range_km, elevation = out[0], out[1]
     clear = valid.copy()
     if horizon is not None:
-        clear &= elevation >= terrain_horizon_rad(azimuth, *horizon)
+        clear &= elevation >= terrain_horizon_rad(out[2], *horizon)
     visible = clear & (elevation >= mask_rad)
-    return AccessGeometry(range_km, elevation, azimuth, visible, clear)
+    return AccessGeometry(range_km, elevation, visible, clear)
 
 
 @njit(cache=True, nogil=True)
@@ -94,8 +93,10 @@ def _look_kernel(
     north: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Range (km), elevation ε = asin(d·û/|d|) and azimuth A = atan2(d·ê, d·n̂) ∈ [0, 2π) (rad)
-    of (K, N, 3) positions from the site at each of the N samples, into ``out[0..2]``."""
+    """Range (km), elevation ε = asin(d·û/|d|) and, if ``out`` has a third row, azimuth
+    A = atan2(d·ê, d·n̂) ∈ [0, 2π) (rad) of (K, N, 3) positions from the site at each of the
+    N samples, into ``out[0..2]``."""
+    with_azimuth = out.shape[0] > 2
     for k in range(r_sat_km.shape[0]):
         for n in range(r_sat_km.shape[1]):
             dd = du = de = dn = 0.0
@@ -108,7 +109,8 @@ def _look_kernel(
             rng = np.sqrt(dd)
             out[0, k, n] = rng
             out[1, k, n] = np.arcsin(min(1.0, max(-1.0, du / rng)))
-            out[2, k, n] = np.mod(np.arctan2(de, dn), 2.0 * np.pi)
+            if with_azimuth:
+                out[2, k, n] = np.mod(np.arctan2(de, dn), 2.0 * np.pi)
 
 
 def best_elevation_rad(geo: AccessGeometry) -> np.ndarray:

@@ -131,10 +131,14 @@ def look_kernel(
 
 
 def _bisect(
-    g: Callable[[np.ndarray, np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray
+    g: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    lo: np.ndarray,
+    hi: np.ndarray,
+    ends: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Where g changes sign in each [lo, hi] (g(lo) and g(hi) of opposite signs), to within
-    ``TOLERANCE_S``, vectorised over the brackets: ``g(x, i)`` is g of brackets ``i`` at ``x``.
+    ``TOLERANCE_S``, vectorised over the brackets: ``g(x, i)`` is g of brackets ``i`` at ``x``;
+    ``ends`` are g(lo) and g(hi) when the caller has them already.
 
     Each round takes, for every bracket still wider than the tolerance, the false-position
     estimate x = hi − g(hi)·(hi − lo)/(g(hi) − g(lo)) (the midpoint instead for a bracket the
@@ -146,7 +150,7 @@ def _bisect(
     if lo.size == 0:
         return lo
     every = np.arange(lo.size)
-    g_lo, g_hi = g(lo, every), g(hi, every)
+    g_lo, g_hi = (g(lo, every), g(hi, every)) if ends is None else (ends[0].copy(), ends[1].copy())
     side = g_lo >= 0
     halve = np.zeros(lo.size, dtype=bool)
     half_tol = 0.5 * TOLERANCE_S
@@ -241,14 +245,20 @@ def refine_boundaries(
             el_a, z_a = geo.look(a[kk], x)
             return score(z_b, el_b) - score(z_a, el_a)
 
-        ahead_at_lo = lead(lo) >= 0
-        ahead_at_hi = lead(t[j[k] + 1].astype(float)) >= 0
+        hi = t[j[k] + 1].astype(float)
+        lead_lo, lead_hi = lead(lo), lead(hi)
+        ahead_at_lo = lead_lo >= 0
         at = instant[k]
         at[ahead_at_lo & b_rose] = lo[ahead_at_lo & b_rose]
-        cross = ~ahead_at_lo & ahead_at_hi
+        cross = ~ahead_at_lo & (lead_hi >= 0)
         if cross.any():
             kc = k[cross]
-            at[cross] = _bisect(lambda x, i: lead(x, kc[i]), lo[cross], t[j[kc] + 1])
+            at[cross] = _bisect(
+                lambda x, i: lead(x, kc[i]),
+                lo[cross],
+                hi[cross],
+                (lead_lo[cross], lead_hi[cross]),
+            )
         instant[k] = at
     return Boundary(j, before, after, instant)
 

@@ -102,6 +102,7 @@ def phase_deviation_deg(
     satellites' nominal phases (K,), e.g. their initial true anomalies plus ω."""
     per_sample = np.zeros(u_rad.shape[1])
     per_plane: dict[int, float] = {}
+    u = np.ascontiguousarray(u_rad, dtype=np.float64)
     for p in np.unique(plane):
         members = np.flatnonzero(plane == p)
         if members.size < 2:
@@ -110,12 +111,28 @@ def phase_deviation_deg(
         order = members[np.argsort(np.mod(nominal_rad[members], 2 * np.pi))]
         nxt = np.roll(order, -1)
         nominal_gap = np.mod(nominal_rad[nxt] - nominal_rad[order], 2 * np.pi)
-        gap = np.mod(u_rad[nxt] - u_rad[order], 2 * np.pi)
-        deviation = np.abs((gap - nominal_gap[:, None] + np.pi) % (2 * np.pi) - np.pi)
-        worst = np.degrees(deviation.max(axis=0))
+        worst = np.empty(u.shape[1])
+        _spacing_deviation_kernel(u, order, nxt, nominal_gap, worst)
+        worst = np.degrees(worst)
         per_sample = np.maximum(per_sample, worst)
         per_plane[int(p)] = float(worst.max())
     return per_sample, per_plane
+
+
+@njit(cache=True, nogil=True)
+def _spacing_deviation_kernel(
+    u: np.ndarray, order: np.ndarray, nxt: np.ndarray, nominal_gap: np.ndarray, out: np.ndarray
+) -> None:
+    """out[n] = max over pairs i of |w(u[nxt[i], n] − u[order[i], n] − nominal_gap[i])| (rad),
+    w(x) = x − 2π ⌊(x + π)/2π⌋ the wrap into [−π, π): the spacing of each satellite to the
+    next in its plane against the nominal spacing."""
+    two_pi = 2.0 * np.pi
+    for n in range(u.shape[1]):
+        worst = 0.0
+        for i in range(order.size):
+            x = u[nxt[i], n] - u[order[i], n] - nominal_gap[i]
+            worst = max(worst, abs(x - two_pi * np.floor((x + np.pi) / two_pi)))
+        out[n] = worst
 
 
 def slot_deviation_deg(u_rad: np.ndarray, plane: np.ndarray) -> tuple[np.ndarray, dict[int, float]]:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from workers.mission.events import Boundary, EventGeometry, offset_s
+from workers.mission.rows import building_rows
 
 __all__ = ["schedule"]
 
@@ -66,22 +67,23 @@ def schedule(
     el0_l, el1_l = np.rad2deg(el0).tolist(), np.rad2deg(el1).tolist()
     z0_l, z1_l = z0.tolist(), z1.tolist()
     panel_l = {name: (mean.tolist(), low.tolist()) for name, (mean, low) in panels.items()}
-    intervals = [
-        {
-            "satellite": sat_l[r],
-            **row(r),
-            "start_elevation_deg": el0_l[n],
-            "end_elevation_deg": el1_l[n],
-            "start_range_km": z0_l[n],
-            "end_range_km": z1_l[n],
-            "panels": {
-                name: {"mean_efficiency": mean[n], "min_efficiency": low[n]}
-                for name, (mean, low) in panel_l.items()
-            },
-        }
-        for n, r in enumerate(beams.tolist())
-    ]
-    outages = [row(r) for r in np.flatnonzero(satellite == 0).tolist()]
+    with building_rows():
+        intervals = [
+            {
+                "satellite": sat_l[r],
+                **row(r),
+                "start_elevation_deg": el0_l[n],
+                "end_elevation_deg": el1_l[n],
+                "start_range_km": z0_l[n],
+                "end_range_km": z1_l[n],
+                "panels": {
+                    name: {"mean_efficiency": mean[n], "min_efficiency": low[n]}
+                    for name, (mean, low) in panel_l.items()
+                },
+            }
+            for n, r in enumerate(beams.tolist())
+        ]
+        outages = [row(r) for r in np.flatnonzero(satellite == 0).tolist()]
     handovers = int(np.count_nonzero((boundary.before > 0) & (boundary.after > 0)))
     return {
         "intervals": intervals,
