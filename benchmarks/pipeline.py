@@ -2,8 +2,9 @@
 
 Prints the wall time of propagation + analysis for the benchmark preset (39,360 samples,
 40 satellites) and the median of three runs of the analysis alone (access, selection, link,
-metrics for 40 × 39,360 samples; target < 1 s). ``--cli`` also times the command
-``lunarbeam run --preset paper-40-quad --json`` as a user runs it.
+metrics for 40 × 39,360 samples; target < 0.5 s), and of the analysis of another link on the
+geometry of the first (what each further point of a link sweep costs). ``--cli`` also times
+the command ``lunarbeam run --preset paper-40-quad --json`` as a user runs it.
 
     .venv/bin/python benchmarks/pipeline.py [--cli]
 """
@@ -20,7 +21,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from service.presets import preset_spec
-from workers.analysis import analyse
+from workers.analysis import analyse, analyse_geometry
 from workers.pipeline import run_scenario
 
 
@@ -38,8 +39,18 @@ def main() -> None:
         t0 = time.perf_counter()
         analyse(spec, eph)
         times.append(time.perf_counter() - t0)
+    geometry = analyse_geometry(spec, eph)
+    brighter = spec.model_copy(
+        update={"link": spec.link.model_copy(update={"transmit_power_w": 2e3})}
+    )
+    shared = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        analyse(brighter, eph, geometry)
+        shared.append(time.perf_counter() - t0)
     print(f"paper-40-quad in-process: {total:.1f} s wall (propagation + analysis)")
     print(f"analysis alone (40 × {spec.samples} samples): median {statistics.median(times):.3f} s")
+    print(f"analysis of another link on that geometry: median {statistics.median(shared):.3f} s")
     if args.cli:
         t0 = time.perf_counter()
         subprocess.run(
