@@ -47,8 +47,8 @@ paths:
           application/json:
             schema:
               anyOf:
-              - $ref: '#/components/schemas/ScenarioSpec'
-              - $ref: '#/components/schemas/PresetRequest'
+              - $ref: '#/components/schemas/ScenarioSubmission'
+              - $ref: '#/components/schemas/PresetSubmission'
               title: Body
             examples:
               preset:
@@ -178,6 +178,50 @@ paths:
                 additionalProperties:
                   type: string
                 title: Response Delete Scenario V1 Scenarios  Scenario Id  Delete
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/events:
+    get:
+      tags:
+      - scenarios
+      summary: Scenario Events
+      description: 'Follow a scenario without polling: Server-Sent Events until its final status.'
+      operationId: scenario_events_v1_scenarios__scenario_id__events_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: 'event: status, data: {id, status, stage, progress, error}; the last event carries
+            the final status'
+          content:
+            text/event-stream:
+              schema:
+                type: object
+                properties:
+                  event:
+                    type: string
+                    enum:
+                    - status
+                    - deleted
+                  data:
+                    type: string
+                    contentMediaType: application/json
+                    description: 'JSON: id, status, stage, progress, error'
+                required:
+                - data
+        '404':
+          description: no such scenario (or another key's)
+        '429':
+          description: this key has its limit of open streams (Retry-After)
         '422':
           description: Validation Error
           content:
@@ -458,6 +502,107 @@ paths:
             image/svg+xml: {}
         '404':
           description: unknown plot, or no battery modelled (soc)
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/timeseries/envelope:
+    get:
+      tags:
+      - results
+      summary: Get Envelope
+      description: 'Minimum and maximum of each series per bucket of samples over [start, end]: level
+        of
+
+        detail for charts (one bucket per pixel), every peak kept.'
+      operationId: get_envelope_v1_scenarios__scenario_id__timeseries_envelope_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      - name: start
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: first instant, UTC
+          title: Start
+        description: first instant, UTC
+      - name: end
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: last instant (inclusive), UTC
+          title: End
+        description: last instant (inclusive), UTC
+      - name: buckets
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 20000
+          minimum: 1
+          description: at most this many
+          default: 1000
+          title: Buckets
+        description: at most this many
+      - name: fields
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          description: comma-separated; default all
+          title: Fields
+        description: comma-separated; default all
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/EnvelopePublic'
+        '409':
+          description: scenario not finished
+        '422':
+          description: bad window
+  /v1/scenarios/{scenario_id}/timeline:
+    get:
+      tags:
+      - results
+      summary: Get Timeline
+      description: The beaming intervals and outages as compact columns, for the handover timeline.
+      operationId: get_timeline_v1_scenarios__scenario_id__timeline_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/TimelinePublic'
+        '409':
+          description: scenario not finished
         '422':
           description: Validation Error
           content:
@@ -902,6 +1047,85 @@ paths:
           description: Successful Response
         '401':
           description: 'keys are required: an admin key (Bearer)'
+  /v1/webhooks/secret:
+    get:
+      tags:
+      - webhooks
+      summary: Get Secret
+      description: The key's webhook signing secret (made on first use), and the server's allow-list.
+      operationId: get_secret_v1_webhooks_secret_get
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookSecretPublic'
+  /v1/webhooks/secret/rotate:
+    post:
+      tags:
+      - webhooks
+      summary: Rotate Secret
+      description: 'A new secret: notices sent from now on are signed with it.'
+      operationId: rotate_secret_v1_webhooks_secret_rotate_post
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookSecretPublic'
+webhooks:
+  completion-notice:
+    post:
+      summary: Completion Notice
+      description: 'Sent once a scenario, sweep or design with a ``callback_url`` is final; answer 2xx.
+
+        Any other answer is retried with exponential backoff; drop repeats by webhook-id.'
+      operationId: completion_noticecompletion_notice_post
+      parameters:
+      - description: the notice's id, the same on every retry
+        required: true
+        schema:
+          type: string
+          title: Webhook-Id
+          description: the notice's id, the same on every retry
+        name: webhook-id
+        in: header
+      - description: Unix seconds of this attempt
+        required: true
+        schema:
+          type: string
+          title: Webhook-Timestamp
+          description: Unix seconds of this attempt
+        name: webhook-timestamp
+        in: header
+      - description: v1,<base64 HMAC-SHA256 of '{id}.{timestamp}.{body}' under the secret>
+        required: true
+        schema:
+          type: string
+          title: Webhook-Signature
+          description: v1,<base64 HMAC-SHA256 of '{id}.{timestamp}.{body}' under the secret>
+        name: webhook-signature
+        in: header
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/NoticePublic'
+        required: true
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema: {}
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
 components:
   schemas:
     AccessPublic:
@@ -985,6 +1209,28 @@ components:
       additionalProperties: false
       type: object
       title: Albedo
+    AttemptPublic:
+      properties:
+        at:
+          type: string
+          format: date-time
+          title: At
+        status_code:
+          anyOf:
+          - type: integer
+          - type: 'null'
+          title: Status Code
+          description: the receiver's HTTP status, null if none
+        error:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Error
+      type: object
+      required:
+      - at
+      - status_code
+      title: AttemptPublic
     BatteryPublic:
       properties:
         panel:
@@ -1092,11 +1338,51 @@ components:
       description: 'One satellite beaming without interruption; times UTC, edges refined between
 
         samples.'
+    CallbackPublic:
+      properties:
+        url:
+          type: string
+          title: Url
+        state:
+          type: string
+          enum:
+          - waiting
+          - pending
+          - delivered
+          - failed
+          title: State
+        webhook_id:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Webhook Id
+          description: the notice's webhook-id header
+        attempts:
+          items:
+            $ref: '#/components/schemas/AttemptPublic'
+          type: array
+          title: Attempts
+      type: object
+      required:
+      - url
+      - state
+      - webhook_id
+      - attempts
+      title: CallbackPublic
+      description: 'The completion notice to ``url``: ``waiting`` (not final yet), ``pending`` (being
+        sent
+
+        or retried), ``delivered`` (a 2xx answer) or ``failed`` (every attempt refused), with each
+
+        attempt so far.'
     DesignPublic:
       properties:
         id:
           type: string
           title: Id
+        name:
+          type: string
+          title: Name
         status:
           type: string
           title: Status
@@ -1119,9 +1405,14 @@ components:
             type: string
           type: object
           title: Links
+        callback:
+          anyOf:
+          - $ref: '#/components/schemas/CallbackPublic'
+          - type: 'null'
       type: object
       required:
       - id
+      - name
       - status
       - chosen_k
       - requirement
@@ -1207,6 +1498,14 @@ components:
           description: cancel the candidates above the chosen K once it is decided (they cannot change
             it); false runs every K for the whole table
           default: true
+        callback_url:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          title: Callback Url
+          description: POSTed a signed notice when the design is final (Standard Webhooks; hosts limited
+            by the server's allow-list)
       additionalProperties: false
       type: object
       required:
@@ -1314,6 +1613,56 @@ components:
       type: object
       title: ElementsSpec
       description: One satellite's osculating elements at the scenario epoch.
+    Envelope:
+      properties:
+        min:
+          items:
+            type: number
+          type: array
+          title: Min
+        max:
+          items:
+            type: number
+          type: array
+          title: Max
+      type: object
+      required:
+      - min
+      - max
+      title: Envelope
+    EnvelopePublic:
+      properties:
+        first_sample:
+          type: integer
+          title: First Sample
+        samples:
+          type: integer
+          title: Samples
+          description: samples in the window
+        samples_per_bucket:
+          type: integer
+          title: Samples Per Bucket
+        time:
+          items:
+            type: number
+          type: array
+          title: Time
+        fields:
+          additionalProperties:
+            $ref: '#/components/schemas/Envelope'
+          type: object
+          title: Fields
+      type: object
+      required:
+      - first_sample
+      - samples
+      - samples_per_bucket
+      - time
+      - fields
+      title: EnvelopePublic
+      description: 'Buckets of ``samples_per_bucket`` consecutive samples from ``first_sample`` (the last
+
+        bucket may hold fewer); ``time`` is each bucket''s first sample, Unix seconds UTC.'
     EphemerisPublic:
       properties:
         satellite:
@@ -1533,6 +1882,28 @@ components:
       additionalProperties: false
       type: object
       title: Integrator
+    Lanes:
+      properties:
+        satellite:
+          items:
+            type: integer
+          type: array
+          title: Satellite
+        start_s:
+          items:
+            type: number
+          type: array
+          title: Start S
+        end_s:
+          items:
+            type: number
+          type: array
+          title: End S
+      type: object
+      required:
+      - start_s
+      - end_s
+      title: Lanes
     LinkSpec:
       properties:
         transmit_power_w:
@@ -1574,6 +1945,29 @@ components:
       additionalProperties: false
       type: object
       title: LinkSpec
+    NoticePublic:
+      properties:
+        type:
+          type: string
+          title: Type
+        timestamp:
+          type: string
+          title: Timestamp
+        data:
+          additionalProperties: true
+          type: object
+          title: Data
+      type: object
+      required:
+      - type
+      - timestamp
+      - data
+      title: NoticePublic
+      description: 'A completion notice. ``type`` is ``scenario.<status>``, ``sweep.<status>`` or
+
+        ``design.<status>`` for a final status; ``data`` the subject''s id, name, status and links
+
+        (a design''s also its ``chosen_k``).'
     OutagePublic:
       properties:
         start:
@@ -1663,7 +2057,7 @@ components:
       - description
       - spec
       title: PresetPublic
-    PresetRequest:
+    PresetSubmission:
       properties:
         preset:
           type: string
@@ -1674,12 +2068,20 @@ components:
           type: object
           title: Overrides
           description: 'merge patch: objects merge, null removes a key'
+        callback_url:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          title: Callback Url
+          description: POSTed a signed notice (Standard Webhooks) when the scenario reaches a final status;
+            its host must be on the server's allow-list
       additionalProperties: false
       type: object
       required:
       - preset
-      title: PresetRequest
-      description: A preset by name, with an optional JSON Merge Patch (RFC 7396) applied to it.
+      title: PresetSubmission
+      description: A preset and its overrides, with an optional ``callback_url`` beside them.
       examples:
       - overrides:
           samples: 1440
@@ -1903,6 +2305,11 @@ components:
           type: object
           title: Spec
           description: the full resolved scenario
+        callback:
+          anyOf:
+          - $ref: '#/components/schemas/CallbackPublic'
+          - type: 'null'
+          description: the completion webhook, when the submission named a callback_url
       type: object
       required:
       - id
@@ -1919,7 +2326,7 @@ components:
       - data_files
       - spec
       title: ScenarioPublic
-    ScenarioSpec:
+    ScenarioSubmission:
       properties:
         name:
           type: string
@@ -1988,12 +2395,20 @@ components:
           - type: 'null'
         station_keeping:
           $ref: '#/components/schemas/StationKeepingSpec'
+        callback_url:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          title: Callback Url
+          description: POSTed a signed notice (Standard Webhooks) when the scenario reaches a final status;
+            its host must be on the server's allow-list
       additionalProperties: false
       type: object
       required:
       - satellites
-      title: ScenarioSpec
-      description: A full scenario. Every field has a default except the satellites.
+      title: ScenarioSubmission
+      description: A full scenario spec, with an optional ``callback_url`` beside it.
     ScenarioSummaryPublic:
       properties:
         id:
@@ -2401,6 +2816,14 @@ components:
           maxProperties: 3
           minProperties: 1
           title: Grid
+        callback_url:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          title: Callback Url
+          description: POSTed a signed notice when every point has finished (Standard Webhooks; hosts
+            limited by the server's allow-list)
       additionalProperties: false
       type: object
       required:
@@ -2478,6 +2901,11 @@ components:
             type: string
           type: object
           title: Links
+        callback:
+          anyOf:
+          - $ref: '#/components/schemas/CallbackPublic'
+          - type: 'null'
+          description: the completion webhook, when the request named a callback_url
       type: object
       required:
       - id
@@ -2487,6 +2915,32 @@ components:
       - points
       - links
       title: SweepPublic
+    TimelinePublic:
+      properties:
+        epoch_unix_s:
+          type: number
+          title: Epoch Unix S
+          description: the first sample, Unix seconds UTC
+        satellites:
+          type: integer
+          title: Satellites
+        intervals:
+          $ref: '#/components/schemas/Lanes'
+        outages:
+          $ref: '#/components/schemas/Lanes'
+      type: object
+      required:
+      - epoch_unix_s
+      - satellites
+      - intervals
+      - outages
+      title: TimelinePublic
+      description: 'The beaming schedule as columns: each interval''s satellite (1-based) and its start
+        and
+
+        end in seconds after the first sample (refined between samples, given to the
+
+        millisecond), and the outages.'
     TimeseriesPublic:
       properties:
         time:
@@ -2613,3 +3067,25 @@ components:
       - planes
       title: WalkerConstellation
       description: Walker T/P/F delta or star pattern.
+    WebhookSecretPublic:
+      properties:
+        secret:
+          type: string
+          title: Secret
+          description: 'whsec_ + base64 key bytes: verify webhook-signature with it'
+        scheme:
+          type: string
+          const: standard-webhooks-v1
+          title: Scheme
+          default: standard-webhooks-v1
+        allowed_hosts:
+          items:
+            type: string
+          type: array
+          title: Allowed Hosts
+          description: hosts callback URLs may name; empty = off
+      type: object
+      required:
+      - secret
+      - allowed_hosts
+      title: WebhookSecretPublic

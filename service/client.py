@@ -27,6 +27,8 @@ carrying the problem+json document.
 from __future__ import annotations
 
 import asyncio
+import contextlib
+import json
 import sys
 import time
 import uuid
@@ -165,6 +167,16 @@ class _Waiter:
         self.progress = progress
         self.deadline = None if timeout_s is None else time.monotonic() + timeout_s
 
+    def followed(self, event: str, data: Any) -> bool:
+        """One event of the status stream: True once it carries a final status (the caller
+        then reads the whole status and calls ``finished``); progress is shown as it comes,
+        and a heartbeat only checks the deadline."""
+        if event == "status":
+            return data["status"] in FINAL or self.finished(data)
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            raise TimeoutError("no final status before the timeout")
+        return False
+
     def finished(self, status: dict[str, Any]) -> bool:
         """True once succeeded; raises ScenarioFailed or TimeoutError; False to poll again."""
         if self.progress:
@@ -183,6 +195,35 @@ class _Waiter:
         if not final and timed_out:
             raise TimeoutError(f"scenario {status['id']} still {status['status']}")
         return final
+
+
+class _SseParser:
+    """Server-Sent Events from a stream's lines: ``feed`` each line, get back
+    ``("status", data)`` when an event ends and ``("heartbeat", None)`` on a comment line (so
+    that a waiting loop can check its deadline)."""
+
+    def __init__(self) -> None:
+        self.event, self.data = "message", ""
+
+    def feed(self, line: str) -> tuple[str, Any] | None:
+        if line.startswith(":"):
+            return "heartbeat", None
+        if line.startswith("event:"):
+            self.event = line[6:].strip()
+        elif line.startswith("data:"):
+            self.data += line[5:].strip()
+        elif not line.strip() and self.data:
+            event, data = self.event, json.loads(self.data)
+            self.event, self.data = "message", ""
+            return event, data
+        return None
+
+
+def _stream_open(response: httpx.Response) -> bool:
+    """Whether the server answered with a status stream (else the client polls)."""
+    return response.status_code == 200 and response.headers.get("content-type", "").startswith(
+        "text/event-stream"
+    )
 
 
 def _retry_delay(exc: Exception, attempt: int, retries: int, backoff_s: float) -> float:
@@ -508,11 +549,29 @@ class Client(_Base):
         timeout_s: float | None = None,
         progress: bool = True,
     ) -> dict[str, Any]:
-        """Poll until the scenario is final; raises :class:`ScenarioFailed` unless it succeeded."""
+        """Follow the scenario until it is final: its status stream (Server-Sent Events) where
+        the server offers one, else (or when the stream drops) polling every ``poll_s``;
+        raises :class:`ScenarioFailed` unless it succeeded."""
         waiter = _Waiter(progress, timeout_s)
+        with contextlib.suppress(httpx.HTTPError):
+            if self._follow(scenario_id, waiter):
+                waiter.finished(status := self.status(scenario_id))
+                return status
         while not waiter.finished(status := self.status(scenario_id)):
             time.sleep(poll_s)
         return status
+
+    def _follow(self, scenario_id: str, waiter: _Waiter) -> bool:
+        """Read the status stream until a final status (True), or False if there is none."""
+        parser = _SseParser()
+        with self._http.stream("GET", f"/v1/scenarios/{scenario_id}/events") as response:
+            if not _stream_open(response):
+                return False
+            for line in response.iter_lines():
+                got = parser.feed(line)
+                if got is not None and waiter.followed(*got):
+                    return True
+        return False
 
     def ephemerides(self, scenario_id: str) -> Any:
         """Every satellite's ephemeris as one xarray Dataset (satellite × time × axis; time
@@ -589,10 +648,26 @@ class AsyncClient(_Base):
         timeout_s: float | None = None,
         progress: bool = False,
     ) -> dict[str, Any]:
+        """As :meth:`Client.wait`: the status stream where offered, else polling."""
         waiter = _Waiter(progress, timeout_s)
+        with contextlib.suppress(httpx.HTTPError):
+            if await self._follow(scenario_id, waiter):
+                waiter.finished(status := await self.status(scenario_id))
+                return status
         while not waiter.finished(status := await self.status(scenario_id)):
             await asyncio.sleep(poll_s)
         return status
+
+    async def _follow(self, scenario_id: str, waiter: _Waiter) -> bool:
+        parser = _SseParser()
+        async with self._http.stream("GET", f"/v1/scenarios/{scenario_id}/events") as response:
+            if not _stream_open(response):
+                return False
+            async for line in response.aiter_lines():
+                got = parser.feed(line)
+                if got is not None and waiter.followed(*got):
+                    return True
+        return False
 
     async def ephemerides(self, scenario_id: str) -> Any:
         found = []

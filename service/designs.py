@@ -22,16 +22,21 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from service.callbacks import CallbackPublic
+from service.problems import ProblemError
 from service.spec import ForceModelSpec, UtcDatetime
-from service.status import LIVE, ScenarioStatus
+from service.status import LIVE, ScenarioStatus, SweepStatus
 from service.store import Store
 from service.sweeps import sweep_table_and_base
 
 __all__ = [
+    "DesignPublic",
     "DesignRequest",
+    "DesignRow",
     "Requirement",
     "chosen_k",
     "design_bodies",
+    "design_view",
     "meets",
     "settle_design",
 ]
@@ -91,6 +96,12 @@ class DesignRequest(BaseModel):
         True,
         description="cancel the candidates above the chosen K once it is decided (they cannot "
         "change it); false runs every K for the whole table",
+    )
+    callback_url: str | None = Field(
+        None,
+        max_length=2000,
+        description="POSTed a signed notice when the design is final (Standard Webhooks; "
+        "hosts limited by the server's allow-list)",
     )
 
     @model_validator(mode="after")
@@ -172,3 +183,58 @@ def settle_design(store: Store, sweep_id: str) -> list[str]:
         return []
     above = [p.scenario_id for p in table.points if p.values["K"] > chosen and p.status in LIVE]
     return store.scenarios.cancel_live(above)
+
+
+class DesignRow(BaseModel):
+    k: int
+    scenario_id: str
+    status: str
+    meets: bool | None
+    metrics: dict[str, float | int | None]
+
+
+class DesignPublic(BaseModel):
+    id: str
+    name: str
+    status: str
+    chosen_k: int | None
+    requirement: dict[str, Any]
+    rows: list[DesignRow]
+    links: dict[str, str]
+    callback: CallbackPublic | None = None
+
+
+def design_view(store: Store, design_id: str, owner: str | None) -> DesignPublic:
+    """The design's table (one row per K), its status and the chosen K; 404 for a plain sweep
+    or another owner's design."""
+    table, base = sweep_table_and_base(store, design_id, owner)
+    if "design" not in base:
+        raise ProblemError(404, "Design not found", f"{design_id} is a sweep, not a design")
+    req = Requirement.model_validate(base["design"]["requirement"])
+    rows = [
+        DesignRow(
+            k=p.values["K"],
+            scenario_id=p.scenario_id,
+            status=p.status,
+            meets=meets(p.metrics, req) if p.status == ScenarioStatus.SUCCEEDED else None,
+            metrics=p.metrics,
+        )
+        for p in table.points
+    ]
+    chosen = chosen_k([(r.k, r.status, r.metrics) for r in rows], req)
+    finished = not any(r.status in LIVE for r in rows)
+    return DesignPublic(
+        id=design_id,
+        name=table.name,
+        # decided: the candidates above the chosen K may have been cancelled, not failed
+        status=SweepStatus.SUCCEEDED if chosen is not None and finished else table.status,
+        chosen_k=chosen,
+        requirement=req.model_dump(),
+        rows=rows,
+        links={
+            "self": f"/v1/designs/{design_id}",
+            "plot": f"/v1/sweeps/{design_id}/plot.png?metric=access_rate",
+            "page": f"/ui/designs/{design_id}",
+        },
+        callback=table.callback,
+    )

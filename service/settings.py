@@ -96,6 +96,31 @@ class Settings(BaseSettings):
         description="delete finished scenarios (and ephemerides no scenario has used) older than "
         "this; off by default",
     )
+    events_poll_s: float = Field(
+        0.5, gt=0.0, le=60.0, description="how often a status stream looks for a change"
+    )
+    events_heartbeat_s: float = Field(
+        15.0, gt=0.0, le=300.0, description="a status stream's keep-alive comment interval"
+    )
+    events_max_streams_per_key: int = Field(
+        8, ge=1, le=10000, description="open status streams per key (429 beyond)"
+    )
+    events_max_stream_s: float = Field(
+        3600.0, gt=0.0, description="a status stream closes after this; clients reconnect"
+    )
+    webhook_allowed_hosts: str = Field(
+        "",
+        description="comma-separated host names callback URLs may point at (exact, any port); "
+        "empty turns webhooks off",
+    )
+    webhook_max_attempts: int = Field(8, ge=1, le=100, description="tries of one notice")
+    webhook_backoff_s: float = Field(
+        2.0, gt=0.0, le=3600.0, description="wait before the 2nd try; doubles each try after"
+    )
+    webhook_timeout_s: float = Field(10.0, gt=0.0, le=120.0, description="of one POST")
+    session_ttl_s: float = Field(
+        8 * 3600.0, ge=60.0, description="how long a browser sign-in lasts"
+    )
     log_level: str = "INFO"
 
     @field_validator("database_url")
@@ -119,6 +144,13 @@ class Settings(BaseSettings):
                 + ", ".join(JOBQUEUE_KINDS)
             )
         return value
+
+    @property
+    def webhook_hosts(self) -> frozenset[str]:
+        """The allow-list of callback hosts, lower case."""
+        return frozenset(
+            h.strip().lower() for h in self.webhook_allowed_hosts.split(",") if h.strip()
+        )
 
     @property
     def is_sqlite(self) -> bool:

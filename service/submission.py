@@ -9,6 +9,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from service.callbacks import check_callback
 from service.presets import PRESETS, PresetRequest
 from service.problems import ProblemError, raise_invalid, validation_messages
 from service.settings import Settings
@@ -18,7 +19,13 @@ from service.store.tables import Scenario
 from workers.astro.data import data_manifest
 from workers.satellites import SOFTWARE_VERSION, propagation_keys
 
-__all__ = ["check_uploads", "quota_of", "quota_problems", "resolve_body", "submit"]
+__all__ = [
+    "check_uploads",
+    "quota_of",
+    "quota_problems",
+    "resolve_body",
+    "submit",
+]
 
 log = logging.getLogger("lunarbeam.api")
 
@@ -125,9 +132,10 @@ def quota_problems() -> Iterator[None]:
         ) from None
 
 
-def new_scenario(spec: ScenarioSpec) -> NewScenario:
+def new_scenario(spec: ScenarioSpec, callback_url: str | None = None) -> NewScenario:
     """The stored form of a validated spec: the resolved JSON and the satellites' cache keys."""
     return NewScenario(
+        callback_url=callback_url,
         spec=spec.model_dump(mode="json", exclude_none=True),
         name=spec.name,
         satellite_keys=propagation_keys(spec),
@@ -143,17 +151,20 @@ def submit(
     spec: ScenarioSpec,
     principal: Principal = ANONYMOUS,
     idempotency: tuple[str, str] | None = None,
+    callback_url: str | None = None,
 ) -> tuple[Scenario, bool]:
-    """Store the scenario (or find the one this Idempotency-Key made); (scenario, created)."""
+    """Store the scenario (or find the one this Idempotency-Key made); (scenario, created).
+    ``callback_url`` (checked against the allow-list) is notified on its final status."""
     check_uploads(spec)
     check_limits(spec, settings)
+    check_callback(callback_url, settings)
     if idempotency is not None:
         existing = store.scenarios.find_idempotent(principal.key_id, *idempotency)
         if existing is not None:
             return existing, False
     with quota_problems():
         scenario, created = store.scenarios.create(
-            new_scenario(spec),
+            new_scenario(spec, callback_url),
             owner=principal.key_id,
             idempotency=idempotency,
             quota=quota_of(settings, principal),

@@ -15,6 +15,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field, field_validator
 
+from service.callbacks import CallbackPublic, callback_of, check_callback
 from service.problems import ProblemError
 from service.settings import Settings
 from service.spec import merge_patch
@@ -69,6 +70,12 @@ class SweepCreate(BaseModel):
     name: str = Field("sweep", max_length=200)
     base: dict[str, Any]
     grid: dict[str, list[Any]] = Field(min_length=1, max_length=3)
+    callback_url: str | None = Field(
+        None,
+        max_length=2000,
+        description="POSTed a signed notice when every point has finished (Standard Webhooks; "
+        "hosts limited by the server's allow-list)",
+    )
 
     @field_validator("grid")
     @classmethod
@@ -128,6 +135,7 @@ def create_sweep(
     base: dict,
     grid: dict[str, list],
     idempotency: tuple[str, str] | None = None,
+    callback_url: str | None = None,
 ) -> Any:
     return submit_points(
         store,
@@ -138,6 +146,7 @@ def create_sweep(
         parameters=[{"path": p, "values": v} for p, v in grid.items()],
         points=point_bodies(base, grid),
         idempotency=idempotency,
+        callback_url=callback_url,
     )
 
 
@@ -151,10 +160,13 @@ def submit_points(
     parameters: list[dict],
     points: list[tuple[dict, dict]],
     idempotency: tuple[str, str] | None = None,
+    callback_url: str | None = None,
 ) -> Any:
     """Validate every point's body and the propagation work of them all (distinct satellites
     × samples, shared satellites counted once; refused as soon as it passes the bound), then
-    store one scenario per point and the sweep, in one transaction."""
+    store one scenario per point and the sweep, in one transaction. ``callback_url`` (checked
+    against the allow-list) is notified when the sweep is final."""
+    check_callback(callback_url, settings)
     news = []
     work: dict[str, int] = {}
     for k, (values, body) in enumerate(points):
@@ -184,6 +196,7 @@ def submit_points(
             scenarios=store.scenarios,
             quota=quota_of(settings, principal),
             idempotency=idempotency,
+            callback_url=callback_url,
         )
     return sweep
 
@@ -220,6 +233,9 @@ class SweepPublic(BaseModel):
     status: Literal["running", "succeeded", "failed"]
     points: list[SweepPoint]
     links: dict[str, str]
+    callback: CallbackPublic | None = Field(
+        None, description="the completion webhook, when the request named a callback_url"
+    )
 
 
 def _links(sweep_id: str) -> dict[str, str]:
@@ -227,6 +243,7 @@ def _links(sweep_id: str) -> dict[str, str]:
         "self": f"/v1/sweeps/{sweep_id}",
         "csv": f"/v1/sweeps/{sweep_id}?format=csv",
         "plot": f"/v1/sweeps/{sweep_id}/plot.png?metric=tracking.mean_efficiency",
+        "page": f"/ui/sweeps/{sweep_id}",
     }
 
 
@@ -274,5 +291,8 @@ def sweep_table_and_base(
         status=overall,
         points=points,
         links=_links(sweep.id),
+        callback=callback_of(
+            sweep.callback_url, store.webhooks.of(sweep.id) if sweep.callback_url else None
+        ),
     )
     return table, sweep.base

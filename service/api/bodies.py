@@ -62,15 +62,25 @@ def validated(model: type[M], raw: bytes) -> M:
 
 
 class ScenarioRequest(NamedTuple):
-    """A scenario body: the resolved spec, and the JSON it came from (the idempotency
-    fingerprint)."""
+    """A scenario body: the resolved spec, the JSON it came from (the idempotency
+    fingerprint), and the callback URL given beside the spec, if any."""
 
     spec: ScenarioSpec
     body: Any
+    callback_url: str | None = None
 
 
 def _scenario(raw: Annotated[bytes, Depends(_body_bytes)]) -> ScenarioRequest:
     body = parsed_json(raw)
+    callback = None
+    if isinstance(body, dict) and "callback_url" in body:
+        callback = body["callback_url"]
+        if callback is not None and (not isinstance(callback, str) or len(callback) > 2000):
+            raise_invalid(
+                [{"field": "callback_url", "message": "a URL of at most 2000 characters"}]
+            )
+        body_without = {k: v for k, v in body.items() if k != "callback_url"}
+        return ScenarioRequest(resolve_body(body_without), body, callback)
     return ScenarioRequest(resolve_body(body), body)
 
 

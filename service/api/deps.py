@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import hmac
 import json
 from typing import Annotated, Any
 
@@ -12,7 +13,15 @@ from service.api.errors import ProblemError
 from service.settings import Settings, get_settings
 from service.store import ANONYMOUS, Principal, Store
 
-__all__ = ["IdempotencyKeyDep", "PrincipalDep", "SettingsDep", "StoreDep", "idempotency_of"]
+__all__ = [
+    "SESSION_COOKIE",
+    "IdempotencyKeyDep",
+    "PrincipalDep",
+    "SettingsDep",
+    "StoreDep",
+    "idempotency_of",
+    "session_of",
+]
 
 
 def get_store(request: Request) -> Store:
@@ -23,12 +32,36 @@ SettingsDep = Annotated[Settings, Depends(get_settings)]
 StoreDep = Annotated[Store, Depends(get_store)]
 
 
+SESSION_COOKIE = "lunarbeam_session"
+SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+
+
+def session_of(request: Request, store: Store) -> tuple[Principal, str] | None:
+    """The principal and CSRF token of the browser session in the request's cookie, if any."""
+    token = request.cookies.get(SESSION_COOKIE)
+    return store.sessions.principal(token) if token else None
+
+
 def get_principal(request: Request, store: StoreDep, settings: SettingsDep) -> Principal:
-    """The caller's API key (``Authorization: Bearer KEY``) when auth is required."""
+    """The caller when auth is required: the API key of ``Authorization: Bearer KEY``, or of
+    the page's signed-in session cookie. A request that changes something on a session's
+    behalf must echo its CSRF token in ``X-CSRF-Token`` (403 otherwise)."""
     if settings.auth == "off":
         return ANONYMOUS
-    scheme, _, token = request.headers.get("authorization", "").partition(" ")
-    principal = store.keys.authenticate(token.strip()) if scheme.lower() == "bearer" else None
+    header = request.headers.get("authorization")
+    principal = None
+    if header is not None:
+        scheme, _, token = header.partition(" ")
+        principal = store.keys.authenticate(token.strip()) if scheme.lower() == "bearer" else None
+    elif (session := session_of(request, store)) is not None:
+        principal, csrf = session
+        sent = request.headers.get("x-csrf-token", "")
+        if request.method not in SAFE_METHODS and not hmac.compare_digest(sent, csrf):
+            raise ProblemError(
+                403,
+                "CSRF token missing",
+                "a change made with a browser session must send the page's token in X-CSRF-Token",
+            )
     if principal is None:
         raise ProblemError(
             401,

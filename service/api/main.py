@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import asyncio
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
+from pathlib import Path
 from typing import Any
 
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
+from fastapi.staticfiles import StaticFiles
 from fastapi_offline import FastAPIOffline
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
@@ -16,7 +19,9 @@ from service.api.errors import install_handlers, problem
 from service.api.metrics import Metrics, MetricsMiddleware
 from service.api.renderer import Renderer
 from service.api.routes import (
+    charts,
     designs,
+    events,
     exports,
     health,
     presets,
@@ -24,12 +29,16 @@ from service.api.routes import (
     scenarios,
     sweeps,
     ui,
+    webhooks,
 )
 from service.settings import Settings, get_settings
 from service.store import Store
+from service.webhooks import run_sender
 from workers.satellites import SOFTWARE_VERSION
 
 __all__ = ["create_app"]
+
+STATIC = Path(__file__).parent / "static"  # the pages' scripts and styles, uPlot vendored
 
 DESCRIPTION = """Laser power beaming from low-lunar-orbit constellations to a rover at the lunar
 south pole. Submit a scenario (a preset or a full spec), poll it, then read its summary, time
@@ -94,7 +103,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
             upgrade(settings.database_url)
         app.state.store = Store(settings)
+        stop = asyncio.Event()
+        sender = None
+        if settings.webhook_hosts:  # empty allow-list: webhooks off, no sender
+            sender = asyncio.create_task(run_sender(app.state.store, settings, stop))
         yield
+        stop.set()
+        if sender is not None:
+            await sender
         app.state.renderer.close()
         app.state.store.close()
 
@@ -103,19 +119,25 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.metrics = Metrics()
     app.state.renderer = Renderer()
+    app.state.streams = events.StreamSlots()
     app.dependency_overrides[get_settings] = lambda: settings
     install_handlers(app)
     for router in (
         scenarios.router,
+        events.router,
         results.router,
+        charts.router,
         exports.router,
         sweeps.router,
         designs.router,
         presets.router,
         health.router,
+        webhooks.router,
         ui.router,
     ):
         app.include_router(router)
+    webhooks.document_notice(app)
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
     app.add_middleware(MetricsMiddleware, metrics=app.state.metrics)
     app.add_middleware(BodySizeLimit, limit=settings.max_body_bytes)
     app.openapi = _documented(app)  # type: ignore[method-assign]

@@ -7,7 +7,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from service.callbacks import CallbackPublic
 from service.presets import PresetRequest
+from service.spec import ScenarioSpec
 from service.summary import SummaryPublic
 
 __all__ = [
@@ -15,9 +17,11 @@ __all__ = [
     "EphemerisPublic",
     "PresetPublic",
     "PresetRequest",
+    "PresetSubmission",
     "ScenarioAccepted",
     "ScenarioPage",
     "ScenarioPublic",
+    "ScenarioSubmission",
     "SchedulePublic",
     "SummaryPublic",
     "TimeseriesPublic",
@@ -48,9 +52,32 @@ class ScenarioSummaryPublic(BaseModel):
     links: dict[str, str]
 
 
+CALLBACK_URL = Field(
+    None,
+    max_length=2000,
+    description="POSTed a signed notice (Standard Webhooks) when the scenario reaches a final "
+    "status; its host must be on the server's allow-list",
+)
+
+
+class ScenarioSubmission(ScenarioSpec):
+    """A full scenario spec, with an optional ``callback_url`` beside it."""
+
+    callback_url: str | None = CALLBACK_URL
+
+
+class PresetSubmission(PresetRequest):
+    """A preset and its overrides, with an optional ``callback_url`` beside them."""
+
+    callback_url: str | None = CALLBACK_URL
+
+
 class ScenarioPublic(ScenarioSummaryPublic):
     data_files: list[dict[str, str]] = Field(description="name and SHA-256 of each data file")
     spec: dict[str, Any] = Field(description="the full resolved scenario")
+    callback: CallbackPublic | None = Field(
+        None, description="the completion webhook, when the submission named a callback_url"
+    )
 
 
 class ScenarioPage(BaseModel):

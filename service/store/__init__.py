@@ -22,7 +22,9 @@ from service.store.scenarios import (
     ScenarioPage,
     ScenarioStore,
 )
+from service.store.sessions import SessionStore
 from service.store.sweeps import SweepNotFound, SweepStore
+from service.store.webhooks import WebhookStore
 
 __all__ = [
     "ANONYMOUS",
@@ -41,10 +43,12 @@ __all__ = [
     "ResultsNotReady",
     "ScenarioNotFound",
     "ScenarioPage",
+    "SessionStore",
     "Store",
     "StoreError",
     "StoredEphemeris",
     "SweepNotFound",
+    "WebhookStore",
 ]
 
 
@@ -57,6 +61,8 @@ class Store:
         self.scenarios = ScenarioStore(self.db)
         self.keys = KeyStore(self.db)
         self.sweeps = SweepStore(self.db)
+        self.webhooks = WebhookStore(self.db)
+        self.sessions = SessionStore(self.db)
         self.results = ResultStore(
             self.db, settings.series_chunk_samples, settings.ephemeris_cache_bytes
         )

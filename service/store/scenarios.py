@@ -84,6 +84,7 @@ class NewScenario:
     software_version: str
     data_manifest: list[dict]
     satellite_samples: int = 0
+    callback_url: str | None = None  # notified on a final status (service.webhooks)
 
 
 def _encode_cursor(row: Scenario) -> str:
@@ -225,6 +226,7 @@ class ScenarioStore:
             created_at=now,
             owner=owner,
             sweep_id=sweep_id,
+            callback_url=new.callback_url,
         )
         s.add(scenario)
         s.flush()  # the row exists before anything referring to it (an idempotency record)
@@ -319,6 +321,18 @@ class ScenarioStore:
                 .order_by(Scenario.created_at, Scenario.id)
             ).all()
         return [LiveScenario(r.id, r.name, r.status, list(r.satellite_keys)) for r in rows]
+
+    def live_in_sweep(self, sweep_id: str) -> bool:
+        """Whether any point of the sweep is still queued or running."""
+        with self.db.read() as s:
+            return (
+                s.scalar(
+                    select(Scenario.id)
+                    .where(Scenario.sweep_id == sweep_id, Scenario.status.in_(LIVE))
+                    .limit(1)
+                )
+                is not None
+            )
 
     def specs(self, scenario_ids: list[str]) -> dict[str, dict[str, Any]]:
         """The stored (resolved) specs of these scenarios."""

@@ -40,6 +40,7 @@ class SweepStore:
         scenarios: ScenarioStore,
         quota: Quota | None = None,
         idempotency: tuple[str, str] | None = None,
+        callback_url: str | None = None,
     ) -> tuple[Sweep, bool]:
         """The sweep and one scenario per point ((values, scenario) pairs), in one
         transaction, every point counted against ``quota``; returns (sweep, created). With
@@ -62,6 +63,7 @@ class SweepStore:
                     for (values, _), sc in zip(points, made, strict=True)
                 ],
                 created_at=now_utc(),
+                callback_url=callback_url,
             )
             s.add(sweep)
             s.flush()
@@ -83,3 +85,11 @@ class SweepStore:
                 sc.id: sc for sc in s.scalars(select(Scenario).where(Scenario.id.in_(ids)))
             }
             return sweep, scenarios
+
+    def recent(self, owner: str | None, limit: int = 50) -> list[Sweep]:
+        """The newest sweeps and designs (the owner's only, unless ``owner`` is None)."""
+        with self.db.read() as s:
+            query = select(Sweep).order_by(Sweep.created_at.desc()).limit(limit)
+            if owner is not None:
+                query = query.where(Sweep.owner == owner)
+            return list(s.scalars(query))

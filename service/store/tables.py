@@ -30,6 +30,9 @@ __all__ = [
     "Scenario",
     "SeriesChunk",
     "Sweep",
+    "UiSession",
+    "WebhookDelivery",
+    "WebhookSecret",
 ]
 
 
@@ -78,6 +81,8 @@ class Scenario(Base):
     owner: Mapped[str | None] = mapped_column(String(32), nullable=True, index=True)
     # the sweep or design it is a point of (no foreign key: the sweep row is written after)
     sweep_id: Mapped[str | None] = mapped_column(String(36), nullable=True, index=True)
+    # notified with a signed POST on a final status (service.webhooks)
+    callback_url: Mapped[str | None] = mapped_column(String(2000), nullable=True)
 
 
 class Result(Base):
@@ -180,3 +185,48 @@ class Sweep(Base):
     parameters: Mapped[list] = mapped_column(JSON)  # [{"path": ..., "values": [...]}]
     points: Mapped[list] = mapped_column(JSON)  # [{"values": {path: value}, "scenario_id": ...}]
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+    callback_url: Mapped[str | None] = mapped_column(String(2000), nullable=True)
+
+
+class WebhookSecret(Base):
+    """The signing secret of one owner's webhooks (Standard Webhooks ``whsec_…``)."""
+
+    __tablename__ = "webhook_secrets"
+
+    owner: Mapped[str] = mapped_column(String(32), primary_key=True)  # "" when auth is off
+    secret: Mapped[str] = mapped_column(String(64))
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+
+
+class WebhookDelivery(Base):
+    """One notice of a final status to a callback URL: its payload, its attempts so far
+    (``log``: time, HTTP status or error of each) and when to try next."""
+
+    __tablename__ = "webhook_deliveries"
+
+    id: Mapped[str] = mapped_column(String(40), primary_key=True)  # webhook-id: msg_…
+    subject: Mapped[str] = mapped_column(String(16))  # "scenario" or "sweep"
+    subject_id: Mapped[str] = mapped_column(String(36), unique=True)
+    owner: Mapped[str | None] = mapped_column(String(32), nullable=True)
+    url: Mapped[str] = mapped_column(String(2000))
+    payload: Mapped[dict] = mapped_column(JSON)
+    state: Mapped[str] = mapped_column(String(16), index=True)  # pending | delivered | failed
+    attempts: Mapped[int] = mapped_column(Integer, default=0)
+    log: Mapped[list] = mapped_column(JSON)
+    next_attempt_at: Mapped[datetime] = mapped_column(UTCDateTime(), index=True)
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+
+
+class UiSession(Base):
+    """A browser signed in with an API key: the SHA-256 of its cookie, the key, the token
+    its forms must echo (CSRF) and when it expires."""
+
+    __tablename__ = "ui_sessions"
+
+    token_sha256: Mapped[str] = mapped_column(String(64), primary_key=True)
+    key_id: Mapped[str] = mapped_column(
+        String(32), ForeignKey("api_keys.id", ondelete="CASCADE"), index=True
+    )
+    csrf_token: Mapped[str] = mapped_column(String(64))
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+    expires_at: Mapped[datetime] = mapped_column(UTCDateTime(), index=True)

@@ -187,15 +187,54 @@ def test_client_retries_a_server_that_fails_twice_then_succeeds(flaky):
 
 
 class _CountingTransport(httpx.HTTPTransport):
-    """The real HTTP transport, counting the requests it sends."""
+    """The real HTTP transport, counting the requests it sends and keeping their paths."""
 
     def __init__(self) -> None:
         super().__init__()
         self.sent = 0
+        self.paths: list[str] = []
 
     def handle_request(self, request: httpx.Request) -> httpx.Response:
         self.sent += 1
+        self.paths.append(request.url.path)
         return super().handle_request(request)
+
+
+class _CountingAsyncTransport(httpx.AsyncHTTPTransport):
+    def __init__(self) -> None:
+        super().__init__()
+        self.paths: list[str] = []
+
+    async def handle_async_request(self, request: httpx.Request) -> httpx.Response:
+        self.paths.append(request.url.path)
+        return await super().handle_async_request(request)
+
+
+def test_wait_follows_the_status_stream_instead_of_polling(server):
+    body = small_scenario(satellites=2)
+    transport = _CountingTransport()
+    with Client(server, transport=transport) as lb:
+        sid = lb.submit(preset=body["preset"], overrides=body["overrides"])
+        assert lb.wait(sid, poll_s=0.01, progress=False)["status"] == "succeeded"
+    # one stream, then one read of the whole final status: no polling at 0.01 s
+    assert transport.paths[1:] == [f"/v1/scenarios/{sid}/events", f"/v1/scenarios/{sid}"]
+
+    async def run() -> list[str]:
+        seen = _CountingAsyncTransport()
+        async with AsyncClient(server, transport=seen) as alb:
+            sid = await alb.submit(preset=body["preset"], overrides=body["overrides"])
+            await alb.wait(sid, poll_s=0.01)
+        return seen.paths[1:]
+
+    paths = asyncio.run(run())
+    assert paths[0].endswith("/events") and len(paths) == 2
+
+
+def test_wait_polls_a_server_without_a_status_stream(flaky):
+    base, calls = flaky
+    with Client(base, backoff_s=0.01) as lb, pytest.raises(TimeoutError):
+        lb.wait("abc", poll_s=0.05, timeout_s=0.5, progress=False)
+    assert calls["n"] > 4  # the two 503s retried, then polls
 
 
 def test_client_retries_connection_errors_then_gives_up():

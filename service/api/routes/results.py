@@ -52,7 +52,7 @@ def succeeded_scenario(store: Store, scenario_id: str, principal: Principal) -> 
     return scenario
 
 
-def _succeeded_window(
+def succeeded_window(
     store: Store,
     scenario_id: str,
     principal: Principal,
@@ -120,7 +120,7 @@ def get_timeseries(
 ) -> Response:
     """Columnar samples ``{"time": [...], "<field>": [...]}``; ``text/csv`` by ``Accept``
     or ``format=csv``. Unlinked samples have ``selected_satellite`` 0 and zero range/power."""
-    scenario, first, stop = _succeeded_window(store, scenario_id, principal, start, end)
+    scenario, first, stop = succeeded_window(store, scenario_id, principal, start, end)
     rows = -(-(stop - first) // stride)
     if rows > settings.max_series_rows:
         raise ProblemError(
@@ -286,7 +286,7 @@ def get_plot(
             "Plot not found",
             f"unknown plot {plot!r}; known: " + ", ".join(f"{p}.png|svg" for p in PLOTS),
         )
-    scenario, first, stop = _succeeded_window(store, scenario_id, principal, start, end)
+    scenario, first, stop = succeeded_window(store, scenario_id, principal, start, end)
     media = "image/png" if ext == "png" else "image/svg+xml"
     cached = _RENDERED.get((scenario_id, plot, first, stop))  # results never change
     if cached is not None:

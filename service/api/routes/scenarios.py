@@ -16,14 +16,15 @@ from service.api.deps import (
 )
 from service.api.errors import ProblemError
 from service.api.schemas import (
+    PresetSubmission,
     ScenarioAccepted,
     ScenarioPage,
     ScenarioPublic,
+    ScenarioSubmission,
     ScenarioSummaryPublic,
 )
-from service.presets import PresetRequest
-from service.spec import ScenarioSpec
-from service.store.tables import Scenario
+from service.callbacks import callback_of
+from service.store.tables import Scenario, WebhookDelivery
 from service.submission import submit
 
 router = APIRouter(prefix="/v1/scenarios", tags=["scenarios"])
@@ -71,8 +72,13 @@ def _state(s: Scenario) -> dict[str, Any]:
     }
 
 
-def to_public(s: Scenario) -> ScenarioPublic:
-    return ScenarioPublic(**_state(s), data_files=s.data_manifest, spec=s.spec)
+def to_public(s: Scenario, delivery: WebhookDelivery | None = None) -> ScenarioPublic:
+    return ScenarioPublic(
+        **_state(s),
+        data_files=s.data_manifest,
+        spec=s.spec,
+        callback=callback_of(s.callback_url, delivery),
+    )
 
 
 @router.post(
@@ -86,7 +92,7 @@ def to_public(s: Scenario) -> ScenarioPublic:
         429: {"description": "rate or concurrency limit of this key (Retry-After)"},
     },
 )
-@documents_body(Annotated[ScenarioSpec | PresetRequest, Body(openapi_examples=_EXAMPLES)])
+@documents_body(Annotated[ScenarioSubmission | PresetSubmission, Body(openapi_examples=_EXAMPLES)])
 def create_scenario(
     body: ScenarioBody,
     response: Response,
@@ -103,7 +109,7 @@ def create_scenario(
     with a different body is refused with 409.
     """
     idempotency = idempotency_of(idempotency_key, body.body)
-    scenario, _ = submit(store, settings, body.spec, principal, idempotency)
+    scenario, _ = submit(store, settings, body.spec, principal, idempotency, body.callback_url)
     response.headers["Location"] = f"/v1/scenarios/{scenario.id}"
     return ScenarioAccepted(
         id=scenario.id, status=scenario.status, links=scenario_links(scenario.id)
@@ -135,7 +141,9 @@ def list_scenarios(
 @router.get("/{scenario_id}", response_model=ScenarioPublic)
 def get_scenario(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> ScenarioPublic:
     """Status, progress (0…1), stage, timestamps, error and the resolved spec."""
-    return to_public(store.scenarios.get(scenario_id, principal.owner_filter))
+    scenario = store.scenarios.get(scenario_id, principal.owner_filter)
+    delivery = store.webhooks.of(scenario.id) if scenario.callback_url else None
+    return to_public(scenario, delivery)
 
 
 @router.delete("/{scenario_id}", status_code=status.HTTP_200_OK)

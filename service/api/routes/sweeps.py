@@ -68,6 +68,7 @@ def post_sweep(
         base=body.base,
         grid=body.grid,
         idempotency=idempotency_of(idempotency_key, body.model_dump(mode="json")),
+        callback_url=body.callback_url,
     )
     response.headers["Location"] = f"/v1/sweeps/{sweep.id}"
     return sweep_table(store, sweep.id, principal.owner_filter)

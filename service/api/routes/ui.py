@@ -1,65 +1,228 @@
-"""A plain server-rendered results page: the scenario list, and one scenario's summary,
-plots and download links. No front-end build, no CDN, no script."""
+"""The results pages: scenario list, one scenario (live progress, zoomable charts, handover
+timeline), sweeps and designs, and sign-in when keys are required.
+
+Pages are rendered here; the scripts they load (``service/api/static``: uPlot, vendored, and
+our own) only fetch our JSON endpoints, and the Content-Security-Policy lets them reach
+nothing else. With ``auth = required`` a page needs a session: the sign-in form takes an API
+key and sets an HttpOnly, SameSite=Strict cookie (Secure over HTTPS) that stands for that key
+(ownership exactly as with ``Authorization: Bearer``); forms that change something carry a
+CSRF token, and so do the scripts' requests (``X-CSRF-Token``).
+"""
 
 from __future__ import annotations
 
+import hmac
+import secrets
 from html import escape
+from typing import Any
+from urllib.parse import parse_qs, quote
 
-from fastapi import APIRouter
-from fastapi.responses import HTMLResponse
+from fastapi import APIRouter, Request
+from fastapi.responses import HTMLResponse, RedirectResponse, Response
 
-from service.api.deps import PrincipalDep, StoreDep
-from service.store import ResultsNotReady
+from service.api.deps import SESSION_COOKIE, SettingsDep, StoreDep, session_of
+from service.designs import design_view
+from service.settings import Settings
+from service.status import LIVE
+from service.store import ANONYMOUS, Principal, ResultsNotReady, Store
+from service.store.tables import Scenario
 from service.summary import SummaryPublic
+from service.sweeps import sweep_table_and_base
+from service.time_grid import utc_epoch
 from workers.mission import series
 
 router = APIRouter(tags=["results page"], include_in_schema=False)
 
-_STYLE = """body{font:15px/1.4 system-ui,sans-serif;margin:2rem;color:#222;max-width:1280px}
-table{border-collapse:collapse;margin:1rem 0}td,th{border:1px solid #ccc;padding:.3rem .6rem;
-text-align:right}th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}
-img{max-width:100%;border:1px solid #ddd;margin:.5rem 0}a{color:#0b5cad}
-.bar{display:inline-block;width:8rem;height:.7rem;background:#eee;vertical-align:middle}
-.bar>span{display:block;height:100%;background:#3b82f6}"""
+SIGN_IN_CSRF_COOKIE = "lunarbeam_sign_in"
 
-
-# The pages load nothing but their own images and links, run no script and are never framed.
+# The pages load their own scripts, styles and data from this server only, and are never framed.
 SECURITY_HEADERS = {
     "Content-Security-Policy": (
-        "default-src 'none'; img-src 'self'; style-src 'unsafe-inline'; "
-        "frame-ancestors 'none'; base-uri 'none'; form-action 'self'"
+        "default-src 'none'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
+        "img-src 'self'; connect-src 'self'; frame-ancestors 'none'; base-uri 'none'; "
+        "form-action 'self'"
     ),
     "X-Content-Type-Options": "nosniff",
     "X-Frame-Options": "DENY",
     "Referrer-Policy": "no-referrer",
 }
 
+SCRIPTS = ("/static/vendor/uplot/uPlot.iife.min.js", "/static/ui/common.js")
 
-def _page(title: str, body: str) -> HTMLResponse:
+
+class Viewer:
+    """Who is looking at a page: the principal, and the CSRF token of their session ("" with
+    auth off, where nothing needs one)."""
+
+    def __init__(self, principal: Principal, csrf: str, signed_in: bool) -> None:
+        self.principal, self.csrf, self.signed_in = principal, csrf, signed_in
+
+
+def _viewer(request: Request, store: Store, settings: Settings) -> Viewer | None:
+    if settings.auth == "off":
+        return Viewer(ANONYMOUS, "", signed_in=False)
+    session = session_of(request, store)
+    return None if session is None else Viewer(session[0], session[1], signed_in=True)
+
+
+def _to_sign_in(request: Request) -> RedirectResponse:
+    target = request.url.path + (f"?{request.url.query}" if request.url.query else "")
+    return RedirectResponse(f"/ui/sign-in?next={quote(target)}", status_code=303)
+
+
+def _page(
+    title: str, body: str, viewer: Viewer | None, scripts: tuple[str, ...] = ()
+) -> HTMLResponse:
+    head_scripts = "".join(f"<script src='{src}' defer></script>" for src in scripts)
+    sign_out = ""
+    if viewer is not None and viewer.signed_in:
+        sign_out = (
+            "<form method=post action='/ui/sign-out'>"
+            f"<input type=hidden name=csrf value='{viewer.csrf}'>"
+            f"signed in as key {escape(viewer.principal.key_id or '')} "
+            "<button type=submit>sign out</button></form>"
+        )
+    csrf = f"<meta name=csrf-token content='{viewer.csrf}'>" if viewer and viewer.csrf else ""
     return HTMLResponse(
-        f"<!doctype html><html lang=en><head><meta charset=utf-8>"
-        f"<title>{escape(title)}</title><style>{_STYLE}</style></head>"
-        f"<body>{body}</body></html>",
+        "<!doctype html><html lang=en><head><meta charset=utf-8>"
+        f"<meta name=viewport content='width=device-width'>{csrf}"
+        f"<title>{escape(title)}</title>"
+        "<link rel=icon href='/static/ui/favicon.svg' type='image/svg+xml'>"
+        "<link rel=stylesheet href='/static/vendor/uplot/uPlot.min.css'>"
+        f"<link rel=stylesheet href='/static/ui/ui.css'>{head_scripts}</head><body>"
+        f"<header class=top><nav><a href='/'>scenarios</a> · <a href='/docs'>API "
+        f"documentation</a></nav>{sign_out}</header>{body}</body></html>",
         headers=SECURITY_HEADERS,
     )
 
 
+# ---- sign-in ------------------------------------------------------------------------------
+
+
+def _safe_next(target: str | None) -> str:
+    """Only a path of this server (no scheme, no host, no //) may follow the sign-in."""
+    if not target or not target.startswith("/") or target.startswith("//") or "\\" in target:
+        return "/"
+    return target
+
+
+@router.get("/ui/sign-in", response_class=HTMLResponse)
+def sign_in_form(request: Request, next: str = "/", error: str = "") -> HTMLResponse:
+    token = secrets.token_urlsafe(32)
+    message = f"<p class=error>{escape(error)}</p>" if error else ""
+    response = _page(
+        "Sign in — LunarBeam",
+        "<h1>Sign in</h1><p>This server requires an API key (<code>lunarbeam keys create"
+        "</code>). The page keeps a session cookie for it; the key itself is not stored in the "
+        f"browser.</p>{message}<form class=sign-in method=post action='/ui/sign-in'>"
+        f"<input type=hidden name=csrf value='{token}'>"
+        f"<input type=hidden name=next value='{escape(_safe_next(next))}'>"
+        "<label>API key <input name=api_key type=password autocomplete=off required "
+        "autofocus></label><button type=submit>Sign in</button></form>",
+        None,
+    )
+    _set_cookie(response, request, SIGN_IN_CSRF_COOKIE, token, max_age=600)
+    return response
+
+
+@router.post("/ui/sign-in")
+async def sign_in(request: Request, store: StoreDep, settings: SettingsDep) -> Response:
+    form = _form(await request.body())
+    target = _safe_next(form.get("next"))
+    expected = request.cookies.get(SIGN_IN_CSRF_COOKIE, "")
+    if not expected or not hmac.compare_digest(form.get("csrf", ""), expected):
+        expired = _page(
+            "Sign in",
+            "<p class=error>The sign-in form expired or did not come from this server; "
+            "<a href='/ui/sign-in'>sign in again</a>.</p>",
+            None,
+        )
+        expired.status_code = 403
+        return expired
+    principal = store.keys.authenticate(form.get("api_key", "").strip())
+    if principal is None or principal.key_id is None:
+        return RedirectResponse(
+            f"/ui/sign-in?next={quote(target)}&error={quote('That key is not valid.')}",
+            status_code=303,
+        )
+    token, _ = store.sessions.create(principal.key_id, settings.session_ttl_s)
+    response = RedirectResponse(target, status_code=303)
+    _set_cookie(response, request, SESSION_COOKIE, token, max_age=int(settings.session_ttl_s))
+    response.delete_cookie(SIGN_IN_CSRF_COOKIE, path="/")
+    return response
+
+
+@router.post("/ui/sign-out")
+async def sign_out(request: Request, store: StoreDep) -> Response:
+    form = _form(await request.body())
+    session = session_of(request, store)
+    if session is not None:
+        if not hmac.compare_digest(form.get("csrf", ""), session[1]):
+            return Response("CSRF token missing or wrong", status_code=403)
+        store.sessions.end(request.cookies[SESSION_COOKIE])
+    response = RedirectResponse("/ui/sign-in", status_code=303)
+    response.delete_cookie(SESSION_COOKIE, path="/")
+    return response
+
+
+def _form(raw: bytes) -> dict[str, str]:
+    """A url-encoded form's first value of each field (the forms here are that small)."""
+    fields = parse_qs(raw.decode("utf-8", "replace"), max_num_fields=10)
+    return {k: v[0] for k, v in fields.items()}
+
+
+def _set_cookie(response: Response, request: Request, name: str, value: str, max_age: int) -> None:
+    response.set_cookie(
+        name,
+        value,
+        max_age=max_age,
+        path="/",
+        httponly=True,
+        samesite="strict",
+        secure=request.url.scheme == "https",
+    )
+
+
+# ---- the scenario list ----------------------------------------------------------------------
+
+
+def _bar(progress: float) -> str:
+    return (
+        f"<span class=bar><span style='width:{progress * 100:.0f}%'></span></span> "
+        f"{progress * 100:.0f}%"
+    )
+
+
 @router.get("/", response_class=HTMLResponse)
-def index(store: StoreDep, principal: PrincipalDep) -> HTMLResponse:
-    page = store.scenarios.page(status=None, limit=200, cursor=None, owner=principal.owner_filter)
+def index(request: Request, store: StoreDep, settings: SettingsDep) -> Response:
+    viewer = _viewer(request, store, settings)
+    if viewer is None:
+        return _to_sign_in(request)
+    owner = viewer.principal.owner_filter
+    page = store.scenarios.page(status=None, limit=200, cursor=None, owner=owner)
     rows = "".join(
         f"<tr><td><a href='/ui/scenarios/{s.id}'>{escape(s.name)}</a></td>"
-        f"<td>{s.status}</td><td><span class=bar><span style='width:{s.progress * 100:.0f}%'>"
-        f"</span></span> {s.progress * 100:.0f}%</td>"
+        f"<td>{s.status}</td><td>{_bar(s.progress)}</td>"
         f"<td>{s.created_at:%Y-%m-%d %H:%M:%S}Z</td></tr>"
         for s in page.data
     )
+    sweeps = "".join(
+        f"<tr><td><a href='/ui/{'designs' if 'design' in w.base else 'sweeps'}/{w.id}'>"
+        f"{escape(w.name)}</a></td><td>{'design' if 'design' in w.base else 'sweep'}</td>"
+        f"<td>{len(w.points)}</td><td>{w.created_at:%Y-%m-%d %H:%M:%S}Z</td></tr>"
+        for w in store.sweeps.recent(owner)
+    )
     return _page(
         "LunarBeam scenarios",
-        "<h1>LunarBeam scenarios</h1><p><a href='/docs'>API "
-        "documentation</a></p><table id=scenarios><tr><th>scenario</th><th>status</th>"
-        f"<th>progress</th><th>created (UTC)</th></tr>{rows}</table>",
+        "<h1>LunarBeam scenarios</h1><table id=scenarios><tr><th>scenario</th><th>status</th>"
+        f"<th>progress</th><th>created (UTC)</th></tr>{rows}</table>"
+        "<h2>Sweeps and designs</h2><table id=sweeps><tr><th>name</th><th>kind</th>"
+        f"<th>points</th><th>created (UTC)</th></tr>{sweeps}</table>",
+        viewer,
     )
+
+
+# ---- one scenario ---------------------------------------------------------------------------
 
 
 def _summary_table(summary: SummaryPublic) -> str:
@@ -87,26 +250,10 @@ def _summary_table(summary: SummaryPublic) -> str:
     )
 
 
-@router.get("/ui/scenarios/{scenario_id}", response_class=HTMLResponse)
-def scenario_page(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> HTMLResponse:
-    s = store.scenarios.get(scenario_id, principal.owner_filter)
-    api = f"/v1/scenarios/{s.id}"
-    head = (
-        f"<p><a href='/'>all scenarios</a></p><h1>{escape(s.name)}</h1><p>status "
-        f"<b>{s.status}</b>, stage {escape(s.stage)}, progress {s.progress * 100:.0f}%"
-        + (f" — {escape(s.error)}" if s.error else "")
-        + "</p>"
-    )
-    try:
-        summary, fields = store.results.summary(s.id)
-    except ResultsNotReady:
-        return _page(
-            s.name,
-            head + "<p>Results appear here when the scenario has succeeded; reload the page.</p>",
-        )
+def _downloads(api: str, fields: list[str]) -> str:
     plots = ["power", "visibility", "access"] + (["soc"] if series.SOC in fields else [])
-    images = "".join(f"<h2>{p}</h2><img alt='{p} plot' src='{api}/plots/{p}.png'>" for p in plots)
-    links = (
+    pngs = " · ".join(f"<a href='{api}/plots/{p}.png'>{p}</a>" for p in plots)
+    return (
         f"<p>Downloads: <a href='{api}/summary'>summary (JSON)</a> · "
         f"<a href='{api}/timeseries'>time series (JSON)</a> · "
         f"<a href='{api}/timeseries?format=csv'>time series (CSV)</a> · "
@@ -119,5 +266,158 @@ def scenario_page(scenario_id: str, store: StoreDep, principal: PrincipalDep) ->
         f"<a href='{api}/ephemeris.bsp'>SPICE SPK kernel</a> · "
         f"<a href='{api}/scene.czml'>CZML scene</a> · "
         f"<a href='{api}/bundle.zip'>everything (zip)</a></p>"
+        f"<p>Static plots for reports (PNG): {pngs}</p>"
     )
-    return _page(s.name, head + _summary_table(summary) + links + images)
+
+
+def _status_section(s: Scenario) -> str:
+    error = f" — <span class=error>{escape(s.error)}</span>" if s.error else ""
+    return (
+        f"<section id=status data-status={s.status}><progress id=progress max=1 "
+        f"value={s.progress:.4f}></progress> <span id=status-text>{s.status}, "
+        f"{escape(s.stage)}, {s.progress * 100:.0f} %</span>{error}</section>"
+    )
+
+
+def _results_section(store: Store, s: Scenario) -> str:
+    api = f"/v1/scenarios/{s.id}"
+    try:
+        summary, fields = store.results.summary(s.id)
+    except ResultsNotReady:
+        hint = "appear here when the scenario has succeeded" if s.status in LIVE else "—"
+        return f"<section id=results><p>Results {hint}.</p></section>"
+    spec = s.spec
+    data = (
+        f"data-fields='{','.join(fields)}' data-panels='{','.join(summary.panels)}' "
+        f"data-epoch-unix-s='{utc_epoch(spec['epoch']).timestamp()}' "
+        f"data-step-s='{spec['step_s']}' data-samples='{summary.samples}'"
+    )
+    return (
+        f"<section id=results {data}>{_summary_table(summary)}"
+        "<h2>Time series</h2><p class=hint>Drag across a chart to zoom, turn the wheel to "
+        "zoom around the pointer, double-click or <button id=full-window type=button>show the "
+        "full window</button>. Each band spans the minimum and maximum of the samples under "
+        "one pixel.</p><div id=charts></div>"
+        "<h2>Beaming timeline</h2><p class=hint>One lane per satellite (numbered at the left), "
+        "outages in red on top; point at a bar for its times.</p>"
+        "<canvas id=timeline></canvas><p id=timeline-info> </p>"
+        f"{_downloads(api, fields)}</section>"
+    )
+
+
+@router.get("/ui/scenarios/{scenario_id}", response_class=HTMLResponse)
+def scenario_page(
+    scenario_id: str, request: Request, store: StoreDep, settings: SettingsDep
+) -> Response:
+    viewer = _viewer(request, store, settings)
+    if viewer is None:
+        return _to_sign_in(request)
+    s = store.scenarios.get(scenario_id, viewer.principal.owner_filter)
+    body = (
+        f"<main id=scenario data-scenario={s.id} data-status={s.status}>"
+        f"<h1>{escape(s.name)}</h1>{_status_section(s)}{_results_section(store, s)}</main>"
+    )
+    return _page(s.name, body, viewer, (*SCRIPTS, "/static/ui/scenario.js"))
+
+
+# ---- sweeps and designs ---------------------------------------------------------------------
+
+
+def _metric_cell(value: Any) -> str:
+    if value is None:
+        return "–"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _points_table(headers: list[str], rows: list[tuple[str, list[str], bool]]) -> str:
+    """Rows of (scenario id, cells, highlighted): the first cell links to the scenario."""
+    head = "".join(f"<th>{escape(h)}</th>" for h in headers)
+    body = "".join(
+        f"<tr{' class=chosen' if chosen else ''}><td><a href='/ui/scenarios/{sid}'>"
+        f"{cells[0]}</a></td>{''.join(f'<td>{c}</td>' for c in cells[1:])}</tr>"
+        for sid, cells, chosen in rows
+    )
+    return f"<section id=points><table id=points-table><tr>{head}</tr>{body}</table></section>"
+
+
+def _sweep_body(kind: str, sweep_id: str, name: str, status: str, metric: str, extra: str,
+                table: str, x_label: str) -> str:  # fmt: skip
+    api = f"/v1/{kind}s/{sweep_id}"
+    return (
+        f"<main id=sweep data-kind={kind} data-id={sweep_id} data-metric='{escape(metric)}' "
+        f"data-status={status}><h1>{escape(name)}</h1><p>{kind}, status <b>{status}</b>{extra}"
+        f" · <a href='{api}'>JSON</a> · <a href='/v1/sweeps/{sweep_id}?format=csv'>CSV</a></p>"
+        "<label>metric <select id=metric></select></label>"
+        f"<div id=metric-plot data-x-label='{escape(x_label)}'></div>{table}</main>"
+    )
+
+
+@router.get("/ui/sweeps/{sweep_id}", response_class=HTMLResponse)
+def sweep_page(sweep_id: str, request: Request, store: StoreDep, settings: SettingsDep) -> Response:
+    viewer = _viewer(request, store, settings)
+    if viewer is None:
+        return _to_sign_in(request)
+    table, _ = sweep_table_and_base(store, sweep_id, viewer.principal.owner_filter)
+    names = [p["path"] for p in table.parameters]
+    metrics = sorted({m for p in table.points for m in p.metrics})
+    rows = [
+        (
+            p.scenario_id,
+            [
+                f"{n + 1}",
+                *(escape(str(p.values.get(k))) for k in names),
+                p.status,
+                *(_metric_cell(p.metrics.get(m)) for m in metrics),
+            ],
+            False,
+        )
+        for n, p in enumerate(table.points)
+    ]
+    body = _sweep_body(
+        "sweep",
+        table.id,
+        table.name,
+        table.status,
+        "tracking.mean_efficiency",
+        "",
+        _points_table(["point", *names, "status", *metrics], rows),
+        names[0] if len(names) == 1 else "point",
+    )
+    return _page(table.name, body, viewer, (*SCRIPTS, "/static/ui/sweep.js"))
+
+
+@router.get("/ui/designs/{design_id}", response_class=HTMLResponse)
+def design_page(
+    design_id: str, request: Request, store: StoreDep, settings: SettingsDep
+) -> Response:
+    viewer = _viewer(request, store, settings)
+    if viewer is None:
+        return _to_sign_in(request)
+    view = design_view(store, design_id, viewer.principal.owner_filter)
+    metrics = sorted({m for r in view.rows for m in r.metrics})
+    meets = {True: "yes", False: "no", None: "–"}
+    rows = [
+        (
+            r.scenario_id,
+            [
+                str(r.k),
+                r.status,
+                meets[r.meets],
+                *(_metric_cell(r.metrics.get(m)) for m in metrics),
+            ],
+            r.k == view.chosen_k,
+        )
+        for r in sorted(view.rows, key=lambda r: r.k)
+    ]
+    chosen = f", chosen K <b id=chosen-k>{view.chosen_k}</b>" if view.chosen_k else ""
+    body = _sweep_body(
+        "design",
+        view.id,
+        view.name,
+        view.status,
+        "access_rate",
+        chosen,
+        _points_table(["K", "status", "meets", *metrics], rows),
+        "K",
+    )
+    return _page(view.name, body, viewer, (*SCRIPTS, "/static/ui/sweep.js"))

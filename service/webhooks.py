@@ -1,0 +1,165 @@
+"""Completion webhooks: a signed POST to the callback URL of a scenario, sweep or design once it
+is final, retried with backoff.
+
+The notice follows Standard Webhooks (standardwebhooks.com): the body is JSON
+``{"type": "scenario.succeeded", "timestamp": …, "data": {…}}`` and three headers carry
+``webhook-id`` (the delivery's id, the same on every retry: receivers drop duplicates by it),
+``webhook-timestamp`` (Unix seconds of this attempt) and ``webhook-signature``:
+``v1,`` + base64 HMAC-SHA256 over ``"{id}.{timestamp}.{body}"`` keyed with the owner's secret
+(``whsec_`` + base64 key bytes; ``GET /v1/webhooks/secret``).
+
+The sender runs in each API process while the allow-list is not empty. Each round it queues a
+delivery for every newly final subject with a callback (the delivery row is the outbox: a
+restart between the final status and the POST loses nothing), then claims the due ones and
+posts them: a 2xx answer delivers; anything else (another status, a refused connection, a
+timeout) is retried after ``webhook_backoff_s`` × 2ⁿ⁻¹ for the n-th failure, up to
+``webhook_max_attempts``. Redirects are not followed, and the host is checked against the
+allow-list again before every attempt.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import contextlib
+import hashlib
+import hmac
+import logging
+import time
+from datetime import timedelta
+from typing import Any
+from urllib.parse import urlsplit
+
+import anyio
+import httpx
+import orjson
+
+from service.designs import design_view
+from service.settings import Settings
+from service.status import SweepStatus
+from service.store import Store
+from service.store.engine import now_utc
+from service.store.tables import Scenario, Sweep, WebhookDelivery
+from service.sweeps import sweep_table
+from workers.satellites import SOFTWARE_VERSION
+
+__all__ = ["ROUND_S", "run_sender", "sign", "signature_headers"]
+
+log = logging.getLogger("lunarbeam.webhooks")
+
+ROUND_S = 0.5  # how often the sender looks for new notices and due retries
+
+
+def sign(secret: str, webhook_id: str, timestamp: int, body: bytes) -> str:
+    """The ``webhook-signature`` value: ``v1,`` + base64 HMAC-SHA256 of ``id.timestamp.body``
+    under the key bytes of ``secret`` (``whsec_`` + base64)."""
+    key = base64.b64decode(secret.removeprefix("whsec_"))
+    content = f"{webhook_id}.{timestamp}.".encode() + body
+    return "v1," + base64.b64encode(hmac.new(key, content, hashlib.sha256).digest()).decode()
+
+
+def signature_headers(secret: str, webhook_id: str, body: bytes) -> dict[str, str]:
+    timestamp = int(time.time())
+    return {
+        "content-type": "application/json",
+        "user-agent": f"LunarBeam/{SOFTWARE_VERSION}",
+        "webhook-id": webhook_id,
+        "webhook-timestamp": str(timestamp),
+        "webhook-signature": sign(secret, webhook_id, timestamp, body),
+    }
+
+
+def _scenario_notice(s: Scenario) -> dict[str, Any]:
+    return {
+        "type": f"scenario.{s.status}",
+        "timestamp": now_utc().isoformat().replace("+00:00", "Z"),
+        "data": {
+            "id": s.id,
+            "name": s.name,
+            "status": s.status,
+            "error": s.error,
+            "links": {
+                "self": f"/v1/scenarios/{s.id}",
+                "summary": f"/v1/scenarios/{s.id}/summary",
+                "page": f"/ui/scenarios/{s.id}",
+            },
+        },
+    }
+
+
+def _sweep_notice(store: Store, sweep: Sweep) -> dict[str, Any] | None:
+    """The notice of a final sweep or design; None while it is still running."""
+    if store.scenarios.live_in_sweep(sweep.id):
+        return None
+    data: dict[str, Any]
+    if "design" in sweep.base:
+        view = design_view(store, sweep.id, None)
+        kind, status = "design", view.status
+        data = {"chosen_k": view.chosen_k, "links": view.links}
+    else:
+        table = sweep_table(store, sweep.id, None)
+        kind, status = "sweep", table.status
+        data = {"links": {**table.links, "page": f"/ui/sweeps/{sweep.id}"}}
+    if status == SweepStatus.RUNNING:
+        return None
+    return {
+        "type": f"{kind}.{status}",
+        "timestamp": now_utc().isoformat().replace("+00:00", "Z"),
+        "data": {"id": sweep.id, "name": sweep.name, "status": status, **data},
+    }
+
+
+def queue_notices(store: Store) -> int:
+    """Queue a delivery for every newly final scenario and sweep with a callback URL."""
+    queued = 0
+    for s in store.webhooks.unannounced_scenarios():
+        queued += store.webhooks.add("scenario", s.id, s.owner, s.callback_url, _scenario_notice(s))
+    for sweep in store.webhooks.unannounced_sweeps():
+        notice = _sweep_notice(store, sweep)
+        if notice is not None:
+            queued += store.webhooks.add("sweep", sweep.id, sweep.owner, sweep.callback_url, notice)
+    return queued
+
+
+async def _attempt(
+    http: httpx.AsyncClient, store: Store, settings: Settings, d: WebhookDelivery
+) -> None:
+    """POST one delivery and log the attempt."""
+    status: int | None = None
+    error: str | None = None
+    host = (urlsplit(d.url).hostname or "").lower()
+    allowed = host in settings.webhook_hosts
+    if not allowed:
+        error = f"host {host!r} is no longer on the allow-list"
+    else:
+        secret = await anyio.to_thread.run_sync(store.webhooks.secret, d.owner)
+        body = orjson.dumps(d.payload)
+        headers = signature_headers(secret, d.id, body)
+        try:
+            status = (await http.post(d.url, content=body, headers=headers)).status_code
+        except httpx.HTTPError as exc:
+            error = f"{type(exc).__name__}: {exc}"[:500]
+    delivered = status is not None and 200 <= status < 300
+    retry_at = None
+    if not delivered and allowed and d.attempts + 1 < settings.webhook_max_attempts:
+        retry_at = now_utc() + timedelta(seconds=settings.webhook_backoff_s * 2**d.attempts)
+    entry = {"at": now_utc().isoformat(), "status_code": status, "error": error}
+    await anyio.to_thread.run_sync(store.webhooks.record_attempt, d.id, entry, delivered, retry_at)
+    if not delivered:
+        log.warning("webhook %s to %s: %s", d.id, d.url, error or f"HTTP {status}")
+
+
+async def run_sender(store: Store, settings: Settings, stop: asyncio.Event) -> None:
+    """Queue and post notices every ``ROUND_S`` until ``stop`` is set."""
+    lease = timedelta(seconds=settings.webhook_timeout_s + 30.0)
+    timeout = httpx.Timeout(settings.webhook_timeout_s)
+    async with httpx.AsyncClient(timeout=timeout, follow_redirects=False, trust_env=False) as http:
+        while not stop.is_set():
+            try:
+                await anyio.to_thread.run_sync(queue_notices, store)
+                due = await anyio.to_thread.run_sync(store.webhooks.claim_due, now_utc() + lease)
+                await asyncio.gather(*(_attempt(http, store, settings, d) for d in due))
+            except Exception:  # a database outage or a bug in one round: log, keep sending
+                log.exception("webhook round failed; retrying")
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(stop.wait(), ROUND_S)
