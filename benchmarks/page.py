@@ -25,12 +25,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import httpx
 from playwright.sync_api import sync_playwright
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.service.processes import live_server, wait_for
+from tests.service.processes import serving_the_full_window
 
 
 def _one(browser, url: str) -> dict[str, float]:
@@ -69,26 +68,12 @@ def main() -> None:
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     with (
         tempfile.TemporaryDirectory() as tmp,
-        live_server(
-            f"sqlite:///{tmp}/page.db",
-            LUNARBEAM_EMBEDDED_WORKERS="1",
-            LUNARBEAM_BATCH_SATELLITES="40",
-        ) as base,
+        serving_the_full_window(Path(tmp)) as (base, sid),
+        sync_playwright() as p,
     ):
-        body = {
-            "preset": "paper-40-quad",
-            "overrides": {"force_model": {"gravity": {"degree": 8, "order": 8}}},
-        }
-        sid = httpx.post(f"{base}/v1/scenarios", json=body).json()["id"]
-        wait_for(
-            lambda: httpx.get(f"{base}/v1/scenarios/{sid}").json()["status"] == "succeeded",
-            900,
-            "the benchmark scenario",
-        )
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
-            runs = [_one(browser, f"{base}/ui/scenarios/{sid}") for _ in range(args.repeat)]
-            browser.close()
+        browser = p.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        runs = [_one(browser, f"{base}/ui/scenarios/{sid}") for _ in range(args.repeat)]
+        browser.close()
 
     def figure(key: str) -> str:
         values = [r[key] for r in runs]

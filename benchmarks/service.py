@@ -30,7 +30,7 @@ import httpx
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.service.processes import live_server, wait_for
+from tests.service.processes import serving_the_full_window
 
 
 def _percentile(values: list[float], q: float) -> float:
@@ -75,23 +75,9 @@ def main() -> None:
     args = parser.parse_args()
     with (
         tempfile.TemporaryDirectory() as tmp,
-        live_server(
-            f"sqlite:///{tmp}/bench.db",
-            LUNARBEAM_EMBEDDED_WORKERS="1",
-            LUNARBEAM_BATCH_SATELLITES="40",
-        ) as base,
+        serving_the_full_window(Path(tmp)) as (base, sid),
     ):
-        body = {
-            "preset": "paper-40-quad",
-            "overrides": {"force_model": {"gravity": {"degree": 8, "order": 8}}},
-        }
-        sid = httpx.post(f"{base}/v1/scenarios", json=body).json()["id"]
         status_url = f"{base}/v1/scenarios/{sid}"
-        wait_for(
-            lambda: httpx.get(status_url).json()["status"] == "succeeded",
-            900,
-            "the benchmark scenario",
-        )
         with httpx.Client(base_url=base, timeout=30.0) as client:
             day = []
             for k in range(200):

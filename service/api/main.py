@@ -136,6 +136,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         ui.router,
     ):
         app.include_router(router)
+    app.add_exception_handler(ui.SignInRequired, ui.sign_in_redirect)
     webhooks.document_notice(app)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
     app.add_middleware(MetricsMiddleware, metrics=app.state.metrics)

@@ -155,3 +155,23 @@ def serving_a_succeeded_scenario(folder: Path) -> Iterator[tuple[str, str]]:
     run_until_idle(settings)
     with live_server(url, LUNARBEAM_EMBEDDED_WORKERS="0") as base:
         yield base, scenario.id
+
+
+@contextmanager
+def serving_the_full_window(folder: Path, **env: str) -> Iterator[tuple[str, str]]:
+    """A live ``lunarbeam serve`` (SQLite in ``folder``, one embedded worker) that has run the
+    full-window ``paper-40-quad`` (39,360 samples, 40 satellites) at degree 8 — for what does
+    not depend on the physics: endpoints and pages; yields (base URL, scenario id)."""
+    settings = {"LUNARBEAM_EMBEDDED_WORKERS": "1", "LUNARBEAM_BATCH_SATELLITES": "40", **env}
+    with live_server(f"sqlite:///{folder / 'full.db'}", **settings) as base:
+        body = {
+            "preset": "paper-40-quad",
+            "overrides": {"force_model": {"gravity": {"degree": 8, "order": 8}}},
+        }
+        sid = httpx.post(f"{base}/v1/scenarios", json=body).json()["id"]
+        wait_for(
+            lambda: httpx.get(f"{base}/v1/scenarios/{sid}").json()["status"] == "succeeded",
+            900,
+            "the full-window scenario",
+        )
+        yield base, sid

@@ -14,15 +14,14 @@ from __future__ import annotations
 import hmac
 import secrets
 from html import escape
-from typing import Any
+from typing import Annotated, Any
 from urllib.parse import parse_qs, quote
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Depends, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 
 from service.api.deps import SESSION_COOKIE, SettingsDep, StoreDep, session_of
 from service.designs import design_view
-from service.settings import Settings
 from service.status import LIVE
 from service.store import ANONYMOUS, Principal, ResultsNotReady, Store
 from service.store.tables import Scenario
@@ -58,14 +57,25 @@ class Viewer:
         self.principal, self.csrf, self.signed_in = principal, csrf, signed_in
 
 
-def _viewer(request: Request, store: Store, settings: Settings) -> Viewer | None:
+class SignInRequired(Exception):
+    """A page was asked for without a session while keys are required."""
+
+
+def page_viewer(request: Request, store: StoreDep, settings: SettingsDep) -> Viewer:
+    """The viewer of a page; without a session (keys required) the page redirects to sign-in."""
     if settings.auth == "off":
         return Viewer(ANONYMOUS, "", signed_in=False)
     session = session_of(request, store)
-    return None if session is None else Viewer(session[0], session[1], signed_in=True)
+    if session is None:
+        raise SignInRequired
+    return Viewer(session[0], session[1], signed_in=True)
 
 
-def _to_sign_in(request: Request) -> RedirectResponse:
+ViewerDep = Annotated[Viewer, Depends(page_viewer)]
+
+
+async def sign_in_redirect(request: Request, _: Exception) -> Response:
+    """``SignInRequired`` → 303 to the sign-in form, coming back to this page after it."""
     target = request.url.path + (f"?{request.url.query}" if request.url.query else "")
     return RedirectResponse(f"/ui/sign-in?next={quote(target)}", status_code=303)
 
@@ -194,10 +204,7 @@ def _bar(progress: float) -> str:
 
 
 @router.get("/", response_class=HTMLResponse)
-def index(request: Request, store: StoreDep, settings: SettingsDep) -> Response:
-    viewer = _viewer(request, store, settings)
-    if viewer is None:
-        return _to_sign_in(request)
+def index(store: StoreDep, viewer: ViewerDep) -> Response:
     owner = viewer.principal.owner_filter
     page = store.scenarios.page(status=None, limit=200, cursor=None, owner=owner)
     rows = "".join(
@@ -306,12 +313,7 @@ def _results_section(store: Store, s: Scenario) -> str:
 
 
 @router.get("/ui/scenarios/{scenario_id}", response_class=HTMLResponse)
-def scenario_page(
-    scenario_id: str, request: Request, store: StoreDep, settings: SettingsDep
-) -> Response:
-    viewer = _viewer(request, store, settings)
-    if viewer is None:
-        return _to_sign_in(request)
+def scenario_page(scenario_id: str, store: StoreDep, viewer: ViewerDep) -> Response:
     s = store.scenarios.get(scenario_id, viewer.principal.owner_filter)
     body = (
         f"<main id=scenario data-scenario={s.id} data-status={s.status}>"
@@ -353,10 +355,7 @@ def _sweep_body(kind: str, sweep_id: str, name: str, status: str, metric: str, e
 
 
 @router.get("/ui/sweeps/{sweep_id}", response_class=HTMLResponse)
-def sweep_page(sweep_id: str, request: Request, store: StoreDep, settings: SettingsDep) -> Response:
-    viewer = _viewer(request, store, settings)
-    if viewer is None:
-        return _to_sign_in(request)
+def sweep_page(sweep_id: str, store: StoreDep, viewer: ViewerDep) -> Response:
     table, _ = sweep_table_and_base(store, sweep_id, viewer.principal.owner_filter)
     names = [p["path"] for p in table.parameters]
     metrics = sorted({m for p in table.points for m in p.metrics})
@@ -387,12 +386,7 @@ def sweep_page(sweep_id: str, request: Request, store: StoreDep, settings: Setti
 
 
 @router.get("/ui/designs/{design_id}", response_class=HTMLResponse)
-def design_page(
-    design_id: str, request: Request, store: StoreDep, settings: SettingsDep
-) -> Response:
-    viewer = _viewer(request, store, settings)
-    if viewer is None:
-        return _to_sign_in(request)
+def design_page(design_id: str, store: StoreDep, viewer: ViewerDep) -> Response:
     view = design_view(store, design_id, viewer.principal.owner_filter)
     metrics = sorted({m for r in view.rows for m in r.metrics})
     meets = {True: "yes", False: "no", None: "–"}
