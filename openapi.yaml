@@ -993,6 +993,133 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/HTTPValidationError'
+  /v1/gravity-fields:
+    post:
+      tags:
+      - gravity fields
+      summary: Post Field
+      description: 'Register a gravity field from its file (the request body): read, checked (GM,
+
+        reference radius, normalisation, frame) and stored for this key.'
+      operationId: post_field_v1_gravity_fields_post
+      parameters:
+      - name: name
+        in: query
+        required: true
+        schema:
+          type: string
+          maxLength: 64
+          description: what scenarios will call it
+          title: Name
+        description: what scenarios will call it
+      - name: format
+        in: query
+        required: true
+        schema:
+          enum:
+          - shadr
+          - cof
+          - grv
+          type: string
+          description: PDS SHADR .tab, GMAT .cof, STK .grv
+          title: Format
+        description: PDS SHADR .tab, GMAT .cof, STK .grv
+      - name: frame
+        in: query
+        required: false
+        schema:
+          enum:
+          - MOON_PA
+          - MOON_ME
+          type: string
+          default: MOON_PA
+          title: Frame
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GravityFieldPublic'
+        '409':
+          description: the name is taken
+        '413':
+          description: file larger than the body limit
+        '422':
+          description: malformed file (the line is named), not lunar, or not MOON_PA
+      requestBody:
+        required: true
+        content:
+          text/plain:
+            schema:
+              type: string
+        description: the field file's text, e.g. curl --data-binary @LP165P.cof
+    get:
+      tags:
+      - gravity fields
+      summary: List Fields
+      description: The built-in field and those this key may use (its own and the server's).
+      operationId: list_fields_v1_gravity_fields_get
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/GravityFieldPublic'
+                title: Response List Fields V1 Gravity Fields Get
+  /v1/gravity-fields/{name}:
+    get:
+      tags:
+      - gravity fields
+      summary: Get Field
+      operationId: get_field_v1_gravity_fields__name__get
+      parameters:
+      - name: name
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Name
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GravityFieldPublic'
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
+    delete:
+      tags:
+      - gravity fields
+      summary: Delete Field
+      description: 'Remove this key''s field (scenarios already submitted with it keep its digest, and
+
+        their cached ephemerides stay valid).'
+      operationId: delete_field_v1_gravity_fields__name__delete
+      parameters:
+      - name: name
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Name
+      responses:
+        '204':
+          description: Successful Response
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
   /healthz:
     get:
       tags:
@@ -1776,9 +1903,18 @@ components:
       properties:
         field:
           type: string
-          const: GRGM1200A
+          pattern: ^[A-Za-z][A-Za-z0-9_.-]{0,63}$
           title: Field
+          description: GRGM1200A (built in), or the name of a field uploaded with POST /v1/gravity-fields
           default: GRGM1200A
+        field_sha256:
+          anyOf:
+          - type: string
+            pattern: ^[0-9a-f]{64}$
+          - type: 'null'
+          title: Field Sha256
+          description: 'content digest of an uploaded field: the server fills it in when the scenario
+            is submitted (give it only to pin that exact content)'
         degree:
           type: integer
           maximum: 200.0
@@ -1794,6 +1930,75 @@ components:
       additionalProperties: false
       type: object
       title: Gravity
+    GravityFieldPublic:
+      properties:
+        name:
+          type: string
+          title: Name
+        built_in:
+          type: boolean
+          title: Built In
+        format:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Format
+          description: 'shadr, cof or grv: the uploaded file''s format'
+        degree:
+          type: integer
+          title: Degree
+          description: highest degree kept (at most 200)
+        gm_km3_s2:
+          type: number
+          title: Gm Km3 S2
+        ref_radius_km:
+          type: number
+          title: Ref Radius Km
+        normalised_in_file:
+          anyOf:
+          - type: boolean
+          - type: 'null'
+          title: Normalised In File
+          description: whether the file held fully normalised coefficients (they are stored normalised
+            either way)
+        frame:
+          type: string
+          title: Frame
+        sha256:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Sha256
+          description: 'content digest: what scenarios pin and caches key on'
+        file_sha256:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: File Sha256
+        owner:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Owner
+          description: the key that uploaded it; null = the server's
+        created_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Created At
+      type: object
+      required:
+      - name
+      - built_in
+      - format
+      - degree
+      - gm_km3_s2
+      - ref_radius_km
+      - normalised_in_file
+      - frame
+      - sha256
+      title: GravityFieldPublic
     HTTPValidationError:
       properties:
         detail:

@@ -48,9 +48,22 @@ def _load_spec(args: argparse.Namespace):
 def cmd_run(args: argparse.Namespace) -> None:
     from service.exports.bundle import DirectorySink, bundle_files
     from service.exports.in_process import run_outputs
+    from service.gravity_fields import BUILT_IN, ensure_registered, resolve_field
+    from service.problems import ProblemError
     from workers.pipeline import run_scenario
 
     spec = _load_spec(args)
+    if spec.force_model.gravity.field not in BUILT_IN:  # an uploaded field: from the database
+        from service.store import ANONYMOUS, Store
+
+        store = Store(_ready_settings())
+        try:
+            spec = resolve_field(store, spec, ANONYMOUS)
+            ensure_registered(store, spec)
+        except ProblemError as exc:
+            sys.exit(f"lunarbeam: {exc.detail}")
+        finally:
+            store.close()
     eph, result = run_scenario(spec, progress=_progress_bar(f"propagating {spec.name}"))
     if args.out:
         bundle_files(run_outputs(spec, eph, result), DirectorySink(Path(args.out)))
@@ -178,6 +191,42 @@ def cmd_keys(args: argparse.Namespace) -> None:
         store.close()
 
 
+def cmd_fields(args: argparse.Namespace) -> None:
+    """``lunarbeam fields add FILE --name NAME`` registers a field for the whole server."""
+    from service.gravity_fields import upload_field
+    from service.problems import ProblemError
+    from service.store import ANONYMOUS, Store, StoreError
+    from workers.astro.field_formats import FieldFormatError, format_of
+
+    store = Store(_ready_settings())
+    try:
+        if args.action == "add":
+            try:
+                fmt = args.format or format_of(args.file)
+            except FieldFormatError as exc:
+                sys.exit(f"lunarbeam: {exc}")
+            text = Path(args.file).read_text(encoding="utf-8", errors="replace")
+            try:
+                row = upload_field(store, text, fmt, args.name, args.frame, ANONYMOUS)
+            except ProblemError as exc:
+                sys.exit(f"lunarbeam: {args.file}: {exc.detail}")
+            print(
+                f"registered {row.name}: {fmt}, degree {row.degree}, GM {row.gm_km3_s2} km³/s², "
+                f"R {row.ref_radius_km} km, sha256 {row.sha256}"
+            )
+        elif args.action == "list":
+            for row in store.gravity_fields.visible(None):
+                owner = row.owner or "server"
+                print(f"{row.name:20s} {row.format:5s} {row.degree:3d} {owner:12s} {row.sha256}")
+        else:
+            store.gravity_fields.delete(args.name, None)
+            print(f"removed {args.name}")
+    except StoreError as exc:
+        sys.exit(f"lunarbeam: {exc}")
+    finally:
+        store.close()
+
+
 def cmd_worker(args: argparse.Namespace) -> None:
     from service.engine.worker_process import run_workers
 
@@ -273,6 +322,16 @@ def main(argv: list[str] | None = None) -> None:
     keys_sub.add_parser("list", help="list keys (never their secrets)")
     keys_sub.add_parser("revoke", help="revoke a key").add_argument("key_id")
     keys.set_defaults(func=cmd_keys)
+    fields = sub.add_parser("fields", help="gravity fields beyond the built-in GRGM1200A")
+    fields_sub = fields.add_subparsers(dest="action", required=True)
+    add = fields_sub.add_parser("add", help="register a field file for every key of the server")
+    add.add_argument("file", help="PDS SHADR .tab, GMAT .cof or STK .grv")
+    add.add_argument("--name", required=True, help="what scenarios will call it")
+    add.add_argument("--format", choices=["shadr", "cof", "grv"], help="default: from the suffix")
+    add.add_argument("--frame", default="MOON_PA", choices=["MOON_PA", "MOON_ME"])
+    fields_sub.add_parser("list", help="list the uploaded fields")
+    fields_sub.add_parser("remove", help="remove a server field").add_argument("name")
+    fields.set_defaults(func=cmd_fields)
     run = sub.add_parser("run", help="run a scenario in-process and print its summary")
     source = run.add_mutually_exclusive_group(required=True)
     source.add_argument("file", nargs="?", help="JSON: a full spec or {preset, overrides}")

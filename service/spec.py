@@ -140,7 +140,18 @@ class Satellites(_Model):
 
 
 class Gravity(_Model):
-    field: Literal["GRGM1200A"] = "GRGM1200A"
+    field: str = Field(
+        "GRGM1200A",
+        pattern=r"^[A-Za-z][A-Za-z0-9_.-]{0,63}$",
+        description="GRGM1200A (built in), or the name of a field uploaded with POST "
+        "/v1/gravity-fields",
+    )
+    field_sha256: str | None = Field(
+        None,
+        pattern="^[0-9a-f]{64}$",
+        description="content digest of an uploaded field: the server fills it in when the "
+        "scenario is submitted (give it only to pin that exact content)",
+    )
     degree: int = Field(100, ge=0, le=200)
     order: int = Field(100, ge=0, le=200)
 

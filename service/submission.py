@@ -10,6 +10,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from service.callbacks import check_callback
+from service.gravity_fields import resolve_field
 from service.presets import PRESETS, PresetRequest
 from service.problems import ProblemError, raise_invalid, validation_messages
 from service.settings import Settings
@@ -156,6 +157,7 @@ def submit(
     """Store the scenario (or find the one this Idempotency-Key made); (scenario, created).
     ``callback_url`` (checked against the allow-list) is notified on its final status."""
     check_uploads(spec)
+    spec = resolve_field(store, spec, principal)
     check_limits(spec, settings)
     check_callback(callback_url, settings)
     if idempotency is not None:

@@ -16,6 +16,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field, field_validator
 
 from service.callbacks import CallbackPublic, callback_of, check_callback
+from service.gravity_fields import resolve_field
 from service.problems import ProblemError
 from service.settings import Settings
 from service.spec import merge_patch
@@ -171,7 +172,7 @@ def submit_points(
     work: dict[str, int] = {}
     for k, (values, body) in enumerate(points):
         try:
-            spec = resolve_body(body)
+            spec = resolve_field(store, resolve_body(body), principal)
             check_limits(spec, settings)
         except ProblemError as exc:
             raise ProblemError(exc.status, exc.title, f"point {k} {values}: {exc.detail}") from None

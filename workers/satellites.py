@@ -105,7 +105,15 @@ def propagation_keys(spec: ScenarioSpec) -> list[str]:
         "epoch": spec.epoch.isoformat(),
         "step_s": spec.step_s,
         "samples": spec.samples,
-        "force_model": spec.force_model.model_dump(mode="json", exclude={"integrator"}),
+        # an uploaded field by its content digest alone, whatever it is called (and the
+        # built-in field's keys as before there were uploads)
+        "force_model": spec.force_model.model_dump(
+            mode="json",
+            exclude={
+                "integrator": True,
+                "gravity": {"field" if spec.force_model.gravity.field_sha256 else "field_sha256"},
+            },
+        ),
         "integrator": [integrator.method, step_s],
         "software": SOFTWARE_VERSION,
         "data": data_manifest(),

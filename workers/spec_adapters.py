@@ -11,7 +11,7 @@ from service.spec import ScenarioSpec
 from workers.astro.elements import cartesian_from_elements
 from workers.astro.forces.model import ForceModel, SpacecraftSurface
 from workers.astro.frames import Frame, rotation_to_icrf
-from workers.astro.gravity_field import load_field
+from workers.astro.gravity_field import load_field, registered_key
 from workers.astro.propagation import IntegratorSettings
 from workers.astro.time import SampleGrid
 from workers.mission.link import LinkParameters
@@ -33,9 +33,16 @@ def grid_of(spec: ScenarioSpec) -> SampleGrid:
     return SampleGrid(spec.epoch, spec.step_s, int(spec.samples))
 
 
+def field_key(spec: ScenarioSpec) -> str:
+    """The name ``load_field`` knows the scenario's field by: the built-in name, or the
+    content digest of an uploaded field (registered in this process beforehand)."""
+    gravity = spec.force_model.gravity
+    return registered_key(gravity.field_sha256) if gravity.field_sha256 else gravity.field
+
+
 def field_gm_km3_s2(spec: ScenarioSpec) -> float:
     """GM of the scenario's gravity field (km³/s²), which the elements are converted with."""
-    return load_field(spec.force_model.gravity.field, 0).gm_km3_s2
+    return load_field(field_key(spec), 0).gm_km3_s2
 
 
 def satellite_states(spec: ScenarioSpec) -> np.ndarray:
@@ -53,7 +60,7 @@ def satellite_states(spec: ScenarioSpec) -> np.ndarray:
 def force_model_of(spec: ScenarioSpec) -> ForceModel:
     fm = spec.force_model
     return ForceModel(
-        fm.gravity.field,
+        field_key(spec),
         fm.gravity.degree,
         fm.gravity.order,
         tuple(fm.third_bodies),

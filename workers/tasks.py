@@ -34,6 +34,7 @@ from typing import Any, TypeVar
 import numpy as np
 from sqlalchemy.exc import OperationalError
 
+from service.gravity_fields import ensure_registered
 from service.settings import Settings, get_settings
 from service.spec import ScenarioSpec
 from service.store import Store, StoredEphemeris
@@ -171,6 +172,7 @@ def propagate_task(
 
     def body(settings: Settings, store: Store) -> Outcome:
         scenario = ScenarioSpec.model_validate(spec)
+        _with_database(settings, lambda: ensure_registered(store, scenario))
         if settings.test_poison_scenario and scenario.name == settings.test_poison_scenario:
             os._exit(3)  # test hook: a batch that kills its worker every time
         cached = _with_database(settings, lambda: store.results.cached_keys(satellite_keys))
@@ -259,6 +261,7 @@ def analyse_task(
 
     def body(settings: Settings, store: Store) -> Outcome:
         scenario = ScenarioSpec.model_validate(spec)
+        _with_database(settings, lambda: ensure_registered(store, scenario))
         eph = _with_database(
             settings, lambda: _ephemeris_for(store, satellite_keys, grid_of(scenario).t_tdb_s)
         )

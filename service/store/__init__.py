@@ -12,6 +12,7 @@ from service.store.errors import (
     ScenarioNotFound,
     StoreError,
 )
+from service.store.gravity_fields import FieldExists, FieldNotFound, GravityFieldStore, NewField
 from service.store.keys import ANONYMOUS, KeyStore, NewKey, Principal
 from service.store.results import ResultStore, StoredEphemeris
 from service.store.scenarios import (
@@ -30,9 +31,13 @@ __all__ = [
     "ANONYMOUS",
     "Database",
     "EphemerisUnavailable",
+    "FieldExists",
+    "FieldNotFound",
+    "GravityFieldStore",
     "IdempotencyConflict",
     "KeyStore",
     "LiveScenario",
+    "NewField",
     "NewKey",
     "NewScenario",
     "Principal",
@@ -63,6 +68,7 @@ class Store:
         self.sweeps = SweepStore(self.db)
         self.webhooks = WebhookStore(self.db)
         self.sessions = SessionStore(self.db)
+        self.gravity_fields = GravityFieldStore(self.db)
         self.results = ResultStore(
             self.db, settings.series_chunk_samples, settings.ephemeris_cache_bytes
         )

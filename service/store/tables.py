@@ -16,6 +16,7 @@ from sqlalchemy import (
     String,
     Text,
     TypeDecorator,
+    UniqueConstraint,
 )
 from sqlalchemy.engine import Dialect
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
@@ -24,6 +25,7 @@ __all__ = [
     "ApiKey",
     "Base",
     "EphemerisEntry",
+    "GravityFieldRecord",
     "IdempotencyRecord",
     "OemText",
     "Result",
@@ -214,6 +216,31 @@ class WebhookDelivery(Base):
     attempts: Mapped[int] = mapped_column(Integer, default=0)
     log: Mapped[list] = mapped_column(JSON)
     next_attempt_at: Mapped[datetime] = mapped_column(UTCDateTime(), index=True)
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime())
+
+
+class GravityFieldRecord(Base):
+    """An uploaded spherical-harmonic field: its name (unique per owner), the file it came from
+    (format, SHA-256), what was read (GM, radius, degree, whether it had to be normalised)
+    and the fully normalised coefficients (zlib float64, shape (2, degree+1, degree+1));
+    ``sha256`` is their content digest, which scenarios and cache keys name."""
+
+    __tablename__ = "gravity_fields"
+    __table_args__ = (UniqueConstraint("owner_key", "name", name="uq_gravity_fields_owner_name"),)
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    owner: Mapped[str | None] = mapped_column(String(32), nullable=True)
+    owner_key: Mapped[str] = mapped_column(String(32))  # owner, or "" for the whole server
+    name: Mapped[str] = mapped_column(String(64))
+    format: Mapped[str] = mapped_column(String(8))
+    file_sha256: Mapped[str] = mapped_column(String(64))
+    sha256: Mapped[str] = mapped_column(String(64), index=True)
+    degree: Mapped[int] = mapped_column(Integer)
+    gm_km3_s2: Mapped[float] = mapped_column(Float)
+    ref_radius_km: Mapped[float] = mapped_column(Float)
+    normalised_in_file: Mapped[bool] = mapped_column(Boolean)
+    frame: Mapped[str] = mapped_column(String(16))
+    data: Mapped[bytes] = mapped_column(LargeBinary)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())
 
 

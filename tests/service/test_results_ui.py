@@ -155,6 +155,17 @@ def test_charts_render_zoom_hover_and_the_timeline_holds_the_schedule(browser, s
     _until(page, f"{WIDTH} < {width * 0.9}")
     _shot(page, "results-zoomed.png")
 
+    # shift + wheel pans: the range moves on, its width stays
+    before = _x_range(page)[0]
+    page.keyboard.down("Shift")
+    page.mouse.wheel(0, 100)
+    page.keyboard.up("Shift")
+    _until(page, f"window.lunarbeam.state.charts[0].scales.x.min > {before[0] + 1}")
+    after = _x_range(page)[0]
+    assert after[1] - after[0] == pytest.approx(before[1] - before[0])
+    page.click("#pan-back")
+    _until(page, f"window.lunarbeam.state.charts[0].scales.x.min < {after[0] - 1}")
+
     # a double click brings back the full window
     page.mouse.dblclick(over["x"] + over["width"] * 0.5, over["y"] + 20)
     _until(page, f"{WIDTH} > {0.99 * 1439 * 60}")

@@ -19,7 +19,6 @@ Frames (README: Physics, frames and data):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import StrEnum
 from functools import cache
 
 import numpy as np
@@ -28,6 +27,7 @@ from numba import njit
 
 from workers.astro.constants import ARCSEC_RAD, DAY_S, J2000_JD
 from workers.astro.data import data_file
+from workers.astro.frame_names import Frame
 
 __all__ = [
     "Frame",
@@ -36,13 +36,6 @@ __all__ = [
     "pa_euler_angles",
     "rotation_to_icrf",
 ]
-
-
-class Frame(StrEnum):
-    MOON_ICRF = "MOON_ICRF"
-    MOON_J2000_EQ = "MOON_J2000_EQ"
-    MOON_PA = "MOON_PA"
-    MOON_ME = "MOON_ME"
 
 
 @dataclass(frozen=True)

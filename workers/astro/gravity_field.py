@@ -8,6 +8,7 @@ never from the 1737.4 km mean radius.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
@@ -15,9 +16,18 @@ from pathlib import Path
 import numpy as np
 
 from workers.astro.data import data_file
-from workers.astro.frames import Frame
+from workers.astro.frame_names import Frame
 
-__all__ = ["FIELDS", "GravityField", "load_field", "read_sha_field"]
+__all__ = [
+    "FIELDS",
+    "GravityField",
+    "field_digest",
+    "is_registered",
+    "load_field",
+    "read_sha_field",
+    "register_field",
+    "registered_key",
+]
 
 FIELDS = {"GRGM1200A": "gggrx_1200a_sha.tab"}
 
@@ -55,20 +65,10 @@ class GravityField:
 
 def read_sha_field(path: Path, name: str, max_degree: int) -> GravityField:
     """Read a SHADR file up to ``max_degree`` (only the needed records are parsed)."""
+    from workers.astro.field_formats import parse_field  # it builds on GravityField, above
+
     with open(path, encoding="ascii") as handle:
-        header = [x.strip() for x in handle.readline().split(",")]
-        ref_radius_km, gm = float(header[0]), float(header[1])
-        file_degree, normalized = int(header[3]), int(header[5]) == 1
-        degree = min(max_degree, file_degree)
-        rows = (degree + 1) * (degree + 2) // 2 - 1  # n = 1..degree, m = 0..n
-        lines = [handle.readline() for _ in range(rows)]
-    table = np.array([[float(v) for v in ln.split(",")[:4]] for ln in lines if ln.strip()])
-    c = np.zeros((degree + 1, degree + 1))
-    s = np.zeros((degree + 1, degree + 1))
-    n, m = table[:, 0].astype(int), table[:, 1].astype(int)
-    c[n, m], s[n, m] = table[:, 2], table[:, 3]
-    c[0, 0] = 1.0
-    return GravityField(name, gm, ref_radius_km, c, s, degree, normalized, Frame.MOON_PA)
+        return parse_field(handle, "shadr", name, max_degree)
 
 
 @cache
@@ -80,11 +80,49 @@ def _cached_field(name: str, max_degree: int) -> GravityField:
     return read_sha_field(data_file(filename).path, name, max_degree)
 
 
+# Fields registered in this process, by the key ``registered_key`` gives their content: a
+# worker registers an uploaded field before it propagates or analyses a scenario naming it.
+_REGISTERED: dict[str, GravityField] = {}
+
+
+def field_digest(field: GravityField) -> str:
+    """SHA-256 of what the propagation uses of a field: GM, reference radius, degree and the
+    coefficients (as IEEE doubles)."""
+    digest = hashlib.sha256()
+    digest.update(np.array([field.gm_km3_s2, field.ref_radius_km], dtype="<f8").tobytes())
+    digest.update(str(field.max_degree).encode())
+    for values in (field.c_nm, field.s_nm):
+        digest.update(np.ascontiguousarray(values, dtype="<f8").tobytes())
+    return digest.hexdigest()
+
+
+def registered_key(sha256: str) -> str:
+    """The name ``load_field`` knows a registered field by."""
+    return f"sha256:{sha256}"
+
+
+def register_field(field: GravityField) -> str:
+    """Make ``field`` loadable in this process; returns its key (``registered_key``)."""
+    key = registered_key(field_digest(field))
+    _REGISTERED[key] = field
+    return key
+
+
+def is_registered(key: str) -> bool:
+    return key in _REGISTERED
+
+
 MAX_SUPPORTED_DEGREE = 200
 
 
 def load_field(name: str, degree: int, order: int | None = None) -> GravityField:
-    """The named field truncated to ``degree``/``order`` (at most 200, the propagator's bound)."""
+    """The named field (built in, or registered: ``sha256:…``) truncated to ``degree``/
+    ``order`` (at most 200, the propagator's bound)."""
     if not 0 <= degree <= MAX_SUPPORTED_DEGREE:
         raise ValueError(f"degree must be within [0, {MAX_SUPPORTED_DEGREE}], got {degree}")
+    if name.startswith("sha256:"):
+        try:
+            return _REGISTERED[name].truncated(degree, order)
+        except KeyError:
+            raise ValueError(f"gravity field {name} is not registered in this process") from None
     return _cached_field(name, MAX_SUPPORTED_DEGREE).truncated(degree, order)

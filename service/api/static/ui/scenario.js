@@ -170,11 +170,22 @@
     state.charts[0]?.setScale("x", { min, max });
   }
 
+  // Move the view by ``fraction`` of its width (negative: back in time), within the window.
+  function pan(fraction) {
+    const { min, max } = state.charts[0].scales.x;
+    const shift = Math.max(state.full[0] - min, Math.min(state.full[1] - max, (max - min) * fraction));
+    if (shift !== 0) state.charts[0].setScale("x", { min: min + shift, max: max + shift });
+  }
+
   function wheelZoom(chart) {
     chart.over.addEventListener(
       "wheel",
       (e) => {
         e.preventDefault();
+        if (e.shiftKey || Math.abs(e.deltaX) > Math.abs(e.deltaY)) {
+          pan((e.shiftKey ? e.deltaY : e.deltaX) > 0 ? 0.2 : -0.2); // shift + wheel pans
+          return;
+        }
         const { min, max } = chart.scales.x;
         const at = chart.posToVal(e.offsetX, "x");
         const factor = e.deltaY < 0 ? 0.6 : 1 / 0.6;
@@ -293,6 +304,13 @@
     );
     state.timeline.draw(...state.full);
     document.getElementById("full-window")?.addEventListener("click", showFull);
+    document.getElementById("pan-back")?.addEventListener("click", () => pan(-0.5));
+    document.getElementById("pan-on")?.addEventListener("click", () => pan(0.5));
+    document.addEventListener("keydown", (e) => {
+      if (e.target.closest("input, select, textarea")) return;
+      if (e.key === "ArrowLeft") pan(-0.25);
+      else if (e.key === "ArrowRight") pan(0.25);
+    });
     timings.chartsReadyMs = performance.now() - start;
     timings.sinceNavigationMs = performance.now();
     root.dataset.ready = "true";
