@@ -2343,6 +2343,43 @@ components:
       additionalProperties: false
       type: object
       title: Requirement
+    SatellitePowerPublic:
+      properties:
+        min_soc:
+          type: number
+          title: Min Soc
+          description: lowest state of charge of any satellite, fraction
+        mean_sunlit_fraction:
+          type: number
+          title: Mean Sunlit Fraction
+          description: over satellites and samples, 0…1
+        access_rate_unlimited:
+          type: number
+          title: Access Rate Unlimited
+          description: access rate with every laser fed
+        access_lost:
+          type: number
+          title: Access Lost
+          description: access_rate_unlimited − access_rate
+        mean_power_lost_w:
+          additionalProperties:
+            type: number
+          type: object
+          title: Mean Power Lost W
+          description: 'per panel: mean harvested power with every laser fed − as selected'
+      type: object
+      required:
+      - min_soc
+      - mean_sunlit_fraction
+      - access_rate_unlimited
+      - access_lost
+      - mean_power_lost_w
+      title: SatellitePowerPublic
+      description: 'What the satellites'' own power cost: the access and the harvested power the scenario
+
+        would have had with every laser always fed, and what it lost to eclipses and empty
+
+        batteries.'
     Satellites:
       properties:
         elements:
@@ -2376,6 +2413,11 @@ components:
           - type: 'null'
           title: Oem
           description: CCSDS OEM 2.0 KVN texts (CENTER_NAME = MOON)
+        transmitter_power:
+          anyOf:
+          - $ref: '#/components/schemas/TransmitterPower'
+          - type: 'null'
+          description: 'satellites on their own power (none: the laser is always fed)'
         initialisation:
           type: string
           enum:
@@ -2977,6 +3019,10 @@ components:
           anyOf:
           - $ref: '#/components/schemas/FormationPublic'
           - type: 'null'
+        satellite_power:
+          anyOf:
+          - $ref: '#/components/schemas/SatellitePowerPublic'
+          - type: 'null'
       type: object
       required:
       - samples
@@ -3169,6 +3215,54 @@ components:
         - '2025-01-01T00:00:00.000Z'
         tracking_efficiency:
         - 0.3513
+    TransmitterPower:
+      properties:
+        solar_array_w:
+          type: number
+          maximum: 1000000.0
+          exclusiveMinimum: 0.0
+          title: Solar Array W
+          description: array output in full sunlight, W
+        battery_wh:
+          type: number
+          maximum: 10000000.0
+          exclusiveMinimum: 0.0
+          title: Battery Wh
+          description: battery capacity, Wh
+        initial_soc:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Initial Soc
+          description: state of charge at the start
+          default: 1.0
+        min_soc:
+          type: number
+          exclusiveMaximum: 1.0
+          minimum: 0.0
+          title: Min Soc
+          description: 'floor: the laser may not draw the battery below it'
+          default: 0.2
+        housekeeping_w:
+          type: number
+          maximum: 1000000.0
+          minimum: 0.0
+          title: Housekeeping W
+          description: the bus's own load, drawn at all times, W
+          default: 0.0
+      additionalProperties: false
+      type: object
+      required:
+      - solar_array_w
+      - battery_wh
+      title: TransmitterPower
+      description: 'The satellites'' own power for their lasers: the laser draws ``link.transmit_power_w``
+
+        (the electrical input; ``link.laser_efficiency`` is its wall-plug efficiency) from a
+
+        battery charged by the solar array in sunlight (conical shadows of the Moon and the Earth);
+
+        a satellite beams only while the battery can carry the laser above its floor.'
     ValidationError:
       properties:
         loc:

@@ -104,6 +104,23 @@ class WalkerConstellation(OrbitShape):
 Constellation = Annotated[StudyConstellation | WalkerConstellation, Field(discriminator="kind")]
 
 
+class TransmitterPower(_Model):
+    """The satellites' own power for their lasers: the laser draws ``link.transmit_power_w``
+    (the electrical input; ``link.laser_efficiency`` is its wall-plug efficiency) from a
+    battery charged by the solar array in sunlight (conical shadows of the Moon and the Earth);
+    a satellite beams only while the battery can carry the laser above its floor."""
+
+    solar_array_w: float = Field(gt=0.0, le=1e6, description="array output in full sunlight, W")
+    battery_wh: float = Field(gt=0.0, le=1e7, description="battery capacity, Wh")
+    initial_soc: float = Field(1.0, ge=0.0, le=1.0, description="state of charge at the start")
+    min_soc: float = Field(
+        0.2, ge=0.0, lt=1.0, description="floor: the laser may not draw the battery below it"
+    )
+    housekeeping_w: float = Field(
+        0.0, ge=0.0, le=1e6, description="the bus's own load, drawn at all times, W"
+    )
+
+
 class Satellites(_Model):
     """Exactly one of ``elements``, ``constellation`` or ``oem`` (CCSDS OEM 2.0 KVN texts,
     one satellite per OBJECT_ID in order of first appearance; no propagation is done). The
@@ -117,6 +134,9 @@ class Satellites(_Model):
         min_length=1,
         max_length=100,
         description="CCSDS OEM 2.0 KVN texts (CENTER_NAME = MOON)",
+    )
+    transmitter_power: TransmitterPower | None = Field(
+        None, description="satellites on their own power (none: the laser is always fed)"
     )
     initialisation: Literal["osculating", "mean_rate", "mean_elements"] = Field(
         "osculating",

@@ -51,6 +51,20 @@ class BatteryPublic(BaseModel):
     minutes_at_empty: float
 
 
+class SatellitePowerPublic(BaseModel):
+    """What the satellites' own power cost: the access and the harvested power the scenario
+    would have had with every laser always fed, and what it lost to eclipses and empty
+    batteries."""
+
+    min_soc: float = Field(description="lowest state of charge of any satellite, fraction")
+    mean_sunlit_fraction: float = Field(description="over satellites and samples, 0…1")
+    access_rate_unlimited: float = Field(description="access rate with every laser fed")
+    access_lost: float = Field(description="access_rate_unlimited − access_rate")
+    mean_power_lost_w: dict[str, float] = Field(
+        description="per panel: mean harvested power with every laser fed − as selected"
+    )
+
+
 class StationKeepingPublic(BaseModel):
     phase_tolerance_deg: float
     min_altitude_km: float
@@ -123,6 +137,7 @@ class SummaryPublic(BaseModel):
     impacted_satellites: list[int] = Field(default_factory=list)
     initialisation: InitialisationPublic | None = None
     formation: FormationPublic | None = None
+    satellite_power: SatellitePowerPublic | None = None
 
     def document(self) -> dict[str, Any]:
         """The stored and exported JSON form: absent parts (no battery, no formation for an

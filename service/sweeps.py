@@ -213,6 +213,9 @@ def metrics_row(summary: SummaryPublic | None) -> dict[str, float | int | None]:
         "min_best_elevation_deg": summary.access.min_best_elevation_deg,
         "handovers": summary.handovers,
     }
+    if summary.satellite_power is not None:
+        row["satellite_power.access_lost"] = summary.satellite_power.access_lost
+        row["satellite_power.min_soc"] = summary.satellite_power.min_soc
     for panel, values in summary.panels.items():
         row[f"{panel}.mean_harvested_power_w"] = values.mean_harvested_power_w
         row[f"{panel}.mean_efficiency"] = values.mean_efficiency

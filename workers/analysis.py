@@ -24,6 +24,7 @@ from service.summary import (
     FormationPublic,
     InitialisationPublic,
     PanelPublic,
+    SatellitePowerPublic,
     StationKeepingPublic,
     SummaryPublic,
 )
@@ -39,9 +40,10 @@ from workers.mission.formation import (
     slot_deviation_deg,
 )
 from workers.mission.rows import building_rows
+from workers.mission.satellite_power import sunlit
 from workers.mission.schedule import schedule
 from workers.satellites import element_set
-from workers.spec_adapters import field_gm_km3_s2, link_parameters, panel_model
+from workers.spec_adapters import field_gm_km3_s2, link_parameters, panel_model, power_bus
 
 __all__ = [
     "POWER_FIELDS",
@@ -103,14 +105,19 @@ class Geometry:
     initialisation: InitialisationPublic
     formation: FormationPublic | None
     windows: list[dict[str, Any]]
+    unlimited: _Beaming | None = None  # with satellites on their own power: every laser fed
+    sunlit_mean: float | None = None
+    min_soc: float | None = None
 
 
 def geometry_key(spec: ScenarioSpec) -> str:
     """What the geometry of ``spec`` depends on besides its ephemerides, as canonical JSON:
     the whole scenario less ``POWER_FIELDS`` (the whole scenario when the selection rule is
-    ``max_power``, which weighs the link). Two scenarios with equal keys and ephemerides have
+    ``max_power``, which weighs the link, or when the satellites run on their own power, which
+    the laser's draw decides). Two scenarios with equal keys and ephemerides have
     equal geometries."""
-    exclude = set(POWER_FIELDS) if spec.selection.rule == "min_range" else {"name"}
+    weighs_power = spec.selection.rule != "min_range" or spec.satellites.transmitter_power
+    exclude = {"name"} if weighs_power else set(POWER_FIELDS)
     return json.dumps(spec.model_dump(mode="json", exclude=exclude), sort_keys=True)
 
 
@@ -135,6 +142,10 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris, shared: Geometry | None = None) 
         initialisation=geometry.initialisation,
         formation=geometry.formation,
     )
+    if geometry.unlimited is not None:
+        summary.satellite_power = _satellite_power(
+            spec, params, geometry, geometry.unlimited, columns
+        )
     efficiency = {p: columns[series.efficiency(p)] for p in spec.panels}
     plan = schedule(
         beam.chosen, geometry.boundary, geometry.event_geometry, spec.step_s, efficiency
@@ -151,7 +162,18 @@ def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
     mask_rad = np.deg2rad(spec.site.elevation_mask_deg)
     geo = access.geometry(eph.r_km, eph.valid, site, mask_rad, horizon)
     score_of = _selection_score(spec, link_parameters(spec))
-    beam = _beaming(spec, geo, score_of)
+    score = score_of(geo.range_km, geo.elevation_rad)
+    unlimited = selection.select(score, geo.visible, spec.step_s, spec.selection.min_dwell_s)
+    bus = power_bus(spec)
+    soc = lit = None
+    if bus is None:
+        chosen = unlimited
+    else:
+        lit = sunlit(eph.r_km, eph.t_tdb_s)
+        chosen, soc = selection.select_powered(
+            score, geo.visible, spec.step_s, spec.selection.min_dwell_s, lit, bus
+        )
+    beam = _beaming(geo, chosen)
     columns: dict[str, np.ndarray] = {
         series.SELECTED_SATELLITE: beam.chosen.astype(np.int32),
         series.RANGE_KM: beam.range_km,
@@ -159,6 +181,9 @@ def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
         series.ELEVATION_DEG: np.rad2deg(beam.elevation_rad),
         series.VISIBLE_COUNT: geo.visible.sum(axis=0).astype(np.int32),
     }
+    if soc is not None:
+        columns.update({series.satellite_soc(k + 1): soc[k] for k in range(soc.shape[0])})
+        columns[series.FLEET_MIN_SOC] = soc.min(axis=0)
     formation = None
     if spec.satellites.oem is None:
         formation, formation_columns = _formation(spec, eph)
@@ -182,6 +207,9 @@ def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
         initialisation=_initialisation(spec, eph),
         formation=formation,
         windows=_windows(spec, event_geometry, geo, eph.valid),
+        unlimited=None if bus is None else _beaming(geo, unlimited),
+        sunlit_mean=None if lit is None else float(lit.mean()),
+        min_soc=None if soc is None else float(soc.min()),
     )
 
 
@@ -211,11 +239,9 @@ def _selection_score(spec: ScenarioSpec, params: link.LinkParameters) -> Score:
     )
 
 
-def _beaming(spec: ScenarioSpec, geo: access.AccessGeometry, score_of: Score) -> _Beaming:
-    """The satellite chosen at each sample by the rule's score (with the minimum dwell), and
-    its range, incidence on a horizontal panel (π/2 − elevation) and elevation."""
-    score = score_of(geo.range_km, geo.elevation_rad)
-    chosen = selection.select(score, geo.visible, spec.step_s, spec.selection.min_dwell_s)
+def _beaming(geo: access.AccessGeometry, chosen: np.ndarray) -> _Beaming:
+    """The satellite ``chosen`` at each sample (1-based, 0 none) with its range, incidence on
+    a horizontal panel (π/2 − elevation) and elevation."""
     linked = chosen > 0
     cols = np.arange(chosen.size)
     pick = np.maximum(chosen - 1, 0)
@@ -238,19 +264,47 @@ def _panels(
     into ``columns``, their metrics are returned."""
     out = {}
     for panel in spec.panels:
-        power = np.where(
-            beam.linked,
-            link.harvested_power_w(
-                beam.range_km * 1000.0, beam.incidence_rad, params, panel_model(spec, panel)
-            ),
-            0.0,
-        )
+        power = _harvested(spec, params, beam, panel)
         columns[series.harvested_power(panel)] = power
         columns[series.efficiency(panel)] = power / params.transmit_power_w
         out[panel] = PanelPublic(
             **metrics.panel_summary(power, beam.linked, params.transmit_power_w, spec.step_s)
         )
     return out
+
+
+def _harvested(
+    spec: ScenarioSpec, params: link.LinkParameters, beam: _Beaming, panel: str
+) -> np.ndarray:
+    """Power out of ``panel`` (W) per sample from the beam (zero while unlinked)."""
+    power = link.harvested_power_w(
+        beam.range_km * 1000.0, beam.incidence_rad, params, panel_model(spec, panel)
+    )
+    return np.where(beam.linked, power, 0.0)
+
+
+def _satellite_power(
+    spec: ScenarioSpec,
+    params: link.LinkParameters,
+    geometry: Geometry,
+    fed: _Beaming,
+    columns: dict[str, np.ndarray],
+) -> SatellitePowerPublic:
+    """What the satellites' own power cost against every laser always fed (``fed``)."""
+    unlimited = metrics.access_summary(fed.linked, spec.step_s)["access_rate"]
+    lost = {
+        p: float(
+            _harvested(spec, params, fed, p).mean() - columns[series.harvested_power(p)].mean()
+        )
+        for p in spec.panels
+    }
+    return SatellitePowerPublic(
+        min_soc=float(geometry.min_soc or 0.0),
+        mean_sunlit_fraction=float(geometry.sunlit_mean or 0.0),
+        access_rate_unlimited=unlimited,
+        access_lost=unlimited - geometry.access.access_rate,
+        mean_power_lost_w=lost,
+    )
 
 
 def _battery(spec: ScenarioSpec, columns: dict[str, np.ndarray]) -> BatteryPublic | None:

@@ -15,15 +15,18 @@ from workers.astro.gravity_field import load_field, registered_key
 from workers.astro.propagation import IntegratorSettings
 from workers.astro.time import SampleGrid
 from workers.mission.link import LinkParameters
+from workers.mission.satellite_power import PowerBus
 from workers.satellites import element_set
 
 __all__ = [
     "field_gm_km3_s2",
+    "field_key",
     "force_model_of",
     "grid_of",
     "integrator_of",
     "link_parameters",
     "panel_model",
+    "power_bus",
     "satellite_states",
 ]
 
@@ -73,6 +76,22 @@ def force_model_of(spec: ScenarioSpec) -> ForceModel:
 def integrator_of(spec: ScenarioSpec, threads: int = 2) -> IntegratorSettings:
     chosen = spec.force_model.integrator
     return IntegratorSettings(method=chosen.method, max_step_s=chosen.max_step_s, threads=threads)
+
+
+def power_bus(spec: ScenarioSpec) -> PowerBus | None:
+    """The satellites' power bus, if they run on their own power (the laser draws the link's
+    transmit power)."""
+    tp = spec.satellites.transmitter_power
+    if tp is None:
+        return None
+    return PowerBus(
+        tp.solar_array_w,
+        tp.battery_wh,
+        tp.initial_soc,
+        tp.min_soc,
+        tp.housekeeping_w,
+        spec.link.transmit_power_w,
+    )
 
 
 def link_parameters(spec: ScenarioSpec) -> LinkParameters:

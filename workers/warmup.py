@@ -42,12 +42,14 @@ _TINY = {
 def _tiny_specs() -> list[ScenarioSpec]:
     from service.presets import preset_body
 
-    four = preset_body("paper-40-quad")
-    four["satellites"]["constellation"].update(count=4, ta_step_deg=90.0)
-    four["battery"] = {"load_w": 100.0, "capacity_wh": 1000.0}
+    fleet = preset_body("paper-40-quad")
+    # two per plane, so that the neighbour-spacing kernel runs
+    fleet["satellites"]["constellation"].update(count=8, ta_step_deg=45.0)
+    fleet["battery"] = {"load_w": 100.0, "capacity_wh": 1000.0}
+    fleet["satellites"]["transmitter_power"] = {"solar_array_w": 500.0, "battery_wh": 200.0}
     single = {**preset_body("paper-single-sat"), **_TINY}
     single["force_model"] = {**_TINY["force_model"], "integrator": {"method": "adams"}}
-    return [ScenarioSpec.model_validate(body) for body in ({**four, **_TINY}, single)]
+    return [ScenarioSpec.model_validate(body) for body in ({**fleet, **_TINY}, single)]
 
 
 def warm_kernels() -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 __all__ = [
     "ELEVATION_DEG",
+    "FLEET_MIN_SOC",
     "INCIDENCE_DEG",
     "PHASE_DEVIATION_DEG",
     "RANGE_KM",
@@ -14,6 +15,7 @@ __all__ = [
     "VISIBLE_COUNT",
     "efficiency",
     "harvested_power",
+    "satellite_soc",
 ]
 
 SELECTED_SATELLITE = "selected_satellite"  # 1-based number of the beaming satellite, 0 = none
@@ -23,6 +25,7 @@ ELEVATION_DEG = "elevation_deg"  # of the beaming satellite
 VISIBLE_COUNT = "visible_count"  # satellites above the masks
 SOC = "soc"  # rover battery state of charge, fraction 0…1
 PHASE_DEVIATION_DEG = "phase_deviation_deg"  # worst neighbour-spacing error, any plane
+FLEET_MIN_SOC = "fleet_min_soc"  # lowest state of charge of any satellite on its own power
 SLOT_DEVIATION_DEG = "slot_deviation_deg"  # worst departure of a satellite from its slot
 
 
@@ -34,3 +37,8 @@ def harvested_power(panel: str) -> str:
 def efficiency(panel: str) -> str:
     """End-to-end efficiency on ``panel``: harvested over transmitted power, fraction 0…1."""
     return f"{panel}_efficiency"
+
+
+def satellite_soc(k: int) -> str:
+    """State of charge of satellite ``k`` (1-based) on its own power, fraction 0…1."""
+    return f"satellite_{k}_soc"

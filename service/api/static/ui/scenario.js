@@ -75,6 +75,11 @@
       },
       { title: "Satellites in view", fields: ["visible_count"], labels: ["in view"] },
       { title: "Battery state of charge", fields: ["soc"], labels: ["SOC"] },
+      {
+        title: "Satellite batteries: lowest state of charge of the fleet",
+        fields: ["fleet_min_soc"],
+        labels: ["lowest SOC"],
+      },
     ];
     return specs.filter((s) => s.fields.every((f) => fields.includes(f)));
   }
@@ -153,7 +158,8 @@
   async function refine(min, max) {
     const mine = ++ticket;
     const env = await envelope(min, max, buckets());
-    if (mine !== ticket) return; // a newer zoom superseded this one
+    // a newer zoom or pan superseded this one (its own refinement is on its way)
+    if (mine !== ticket || state.view[0] !== min || state.view[1] !== max) return;
     state.syncing = true;
     state.charts.forEach((chart, i) => {
       chart.setData(columns(state.specs[i], env, max), false);
