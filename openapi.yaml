@@ -1605,6 +1605,14 @@ components:
           default: mean_elements
         force_model:
           $ref: '#/components/schemas/ForceModelSpec'
+        link:
+          $ref: '#/components/schemas/LinkSpec'
+          description: the laser link of every candidate (power, apertures, pointing jitter)
+        transmitter_power:
+          anyOf:
+          - $ref: '#/components/schemas/TransmitterPower'
+          - type: 'null'
+          description: candidates' satellites on their own power (arrays and batteries)
         requirement:
           $ref: '#/components/schemas/Requirement'
         k_min:

@@ -8,7 +8,7 @@ evaluates every K for the whole table. Prints the wall time, how many K were eva
 table K → access rate, longest outage, margin, mean efficiencies and the chosen K.
 
     .venv/bin/python benchmarks/design.py [--initialisation mean_rate] [--all]
-        [--k-min 8] [--k-max 40] [--samples 39360]
+        [--k-min 8] [--k-max 40] [--samples 39360] [--mask 10] [--min-efficiency 0.25]
 """
 
 from __future__ import annotations
@@ -31,7 +31,12 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=39360)
     parser.add_argument("--initialisation", default="mean_elements")
     parser.add_argument("--all", action="store_true", help="every K, not stopping at the chosen")
+    parser.add_argument("--mask", type=float, default=0.0, help="elevation mask, °")
+    parser.add_argument(
+        "--min-efficiency", type=float, default=None, help="required mean tracking efficiency"
+    )
     args = parser.parse_args()
+    requirement = {"access_rate": 1.0, "min_mean_efficiency": args.min_efficiency}
     req = DesignRequest(
         planes_raan_deg=[0, 90, 225, 315],
         samples=args.samples,
@@ -39,7 +44,8 @@ def main() -> None:
         k_max=args.k_max,
         initialisation=args.initialisation,
         force_model={"gravity": {"degree": 50, "order": 50}},
-        requirement={"access_rate": 1.0},
+        elevation_mask_deg=args.mask,
+        requirement=requirement,
     )
     cache: dict = {}
     t0 = time.perf_counter()
@@ -47,7 +53,8 @@ def main() -> None:
     first = time.perf_counter() - t0
     print(
         f"design search, 4 planes, K {args.k_min}..{args.k_max}, {args.samples} samples, "
-        f"degree 50 ({args.initialisation}): {first:.0f} s, {len(rows)} K evaluated "
+        f"degree 50 ({args.initialisation}), mask {args.mask:g}°, requirement {requirement}: "
+        f"{first:.0f} s, {len(rows)} K evaluated "
         f"({sum(k for k, _, _ in rows)} satellites)"
     )
     print(
@@ -60,12 +67,14 @@ def main() -> None:
             f"{m['min_best_elevation_deg']:.2f} | "
             f"{m['tracking.mean_efficiency']:.4f} | {m['fixed.mean_efficiency']:.4f} |"
         )
-    print(f"chosen K for access 1.0: {chosen_k(rows, req.requirement)}")
+    print(f"chosen K: {chosen_k(rows, req.requirement)}")
     relaxed = req.requirement.model_copy(update={"access_rate": 0.99})
+    brighter = req.model_copy(
+        update={"link": req.link.model_copy(update={"transmit_power_w": 2000.0}),
+                "requirement": relaxed}
+    )  # fmt: skip
     t0 = time.perf_counter()
-    again = search_in_process(
-        req, cache, link={"transmit_power_w": 2000.0}, stop_at_first=not args.all
-    )
+    again = search_in_process(brighter, cache, stop_at_first=not args.all)
     print(
         f"again with a 2 kW link and access ≥ 0.99: {time.perf_counter() - t0:.1f} s, "
         f"chosen K {chosen_k(again, relaxed)} "

@@ -15,10 +15,7 @@ __all__ = ["search_in_process"]
 
 
 def search_in_process(
-    req: DesignRequest,
-    cache: dict | None = None,
-    link: dict | None = None,
-    stop_at_first: bool = True,
+    req: DesignRequest, cache: dict | None = None, stop_at_first: bool = True
 ) -> list[tuple[int, str, dict[str, Any]]]:
     """Run the candidates in-process in ascending K (sharing ``cache``, propagation key →
     record); stops at the first K that meets the requirement unless ``stop_at_first`` is off.
@@ -27,8 +24,6 @@ def search_in_process(
     cache = {} if cache is None else cache
     rows = []
     for k, body in design_bodies(req):
-        if link:
-            body = {**body, "link": link}
         _, result = run_scenario(resolve_body(body), cache=cache)
         rows.append((k, ScenarioStatus.SUCCEEDED, metrics_row(result.summary)))
         if stop_at_first and meets(rows[-1][2], req.requirement):

@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from service.callbacks import CallbackPublic
 from service.problems import ProblemError
-from service.spec import ForceModelSpec, UtcDatetime
+from service.spec import ForceModelSpec, LinkSpec, TransmitterPower, UtcDatetime
 from service.status import LIVE, ScenarioStatus, SweepStatus
 from service.store import Store
 from service.sweeps import sweep_table_and_base
@@ -89,6 +89,13 @@ class DesignRequest(BaseModel):
     elevation_mask_deg: float = Field(0.0, ge=-10.0, le=90.0)
     initialisation: Literal["osculating", "mean_rate", "mean_elements"] = "mean_elements"
     force_model: ForceModelSpec = Field(default_factory=ForceModelSpec)
+    link: LinkSpec = Field(
+        default_factory=LinkSpec,
+        description="the laser link of every candidate (power, apertures, pointing jitter)",
+    )
+    transmitter_power: TransmitterPower | None = Field(
+        None, description="candidates' satellites on their own power (arrays and batteries)"
+    )
     requirement: Requirement = Field(default_factory=Requirement)
     k_min: int = Field(8, ge=1, le=1000)
     k_max: int = Field(40, ge=1, le=1000)
@@ -115,6 +122,9 @@ class DesignRequest(BaseModel):
 
 def design_bodies(req: DesignRequest) -> list[tuple[int, dict[str, Any]]]:
     """(K, full scenario spec) for every candidate K."""
+    power = {}
+    if req.transmitter_power is not None:
+        power = {"transmitter_power": req.transmitter_power.model_dump(mode="json")}
     out = []
     for k in range(req.k_min, req.k_max + 1):
         out.append(
@@ -126,6 +136,7 @@ def design_bodies(req: DesignRequest) -> list[tuple[int, dict[str, Any]]]:
                     "step_s": req.step_s,
                     "samples": req.samples,
                     "satellites": {
+                        **power,
                         "initialisation": req.initialisation,
                         "constellation": {
                             "kind": "study",
@@ -138,6 +149,7 @@ def design_bodies(req: DesignRequest) -> list[tuple[int, dict[str, Any]]]:
                     },
                     "site": {"elevation_mask_deg": req.elevation_mask_deg},
                     "force_model": req.force_model.model_dump(mode="json"),
+                    "link": req.link.model_dump(mode="json"),
                     "panels": ["tracking", "fixed"],
                 },
             )

@@ -115,3 +115,30 @@ def test_a_design_asked_for_its_whole_table_cancels_nothing(client, settings):
     view = client.get(f"/v1/designs/{design['id']}").json()
     assert view["chosen_k"] == 3 and view["status"] == "running"  # K = 4 still to run
     assert [row["status"] for row in view["rows"]] == ["succeeded", "queued"]
+
+
+def test_a_design_under_real_constraints_carries_them_into_every_candidate(client, settings):
+    # a 10° mask, pointing jitter, satellites on their own power, and a minimum efficiency
+    request = {
+        **REQUEST,
+        "k_min": 8,
+        "k_max": 12,
+        "elevation_mask_deg": 10.0,
+        "link": {"pointing_jitter_urad": 0.5},
+        "transmitter_power": {"solar_array_w": 2000.0, "battery_wh": 500.0},
+        "requirement": {"access_rate": 0.6, "min_mean_efficiency": 0.2},
+    }
+    design = client.post("/v1/designs", json=request).json()
+    spec = client.get(f"/v1/scenarios/{design['rows'][0]['scenario_id']}").json()["spec"]
+    assert spec["site"]["elevation_mask_deg"] == 10.0
+    assert spec["link"]["pointing_jitter_urad"] == 0.5
+    assert spec["satellites"]["transmitter_power"]["battery_wh"] == 500.0
+    run_until_idle(settings)
+    design = client.get(f"/v1/designs/{design['id']}").json()
+    rows = {row["k"]: row for row in design["rows"]}
+    # K = 10 has the access (0.61) but not the efficiency (0.19 under the mask and jitter);
+    # K = 11 has both
+    assert design["chosen_k"] == 11 and rows[11]["meets"]
+    assert rows[10]["metrics"]["access_rate"] >= 0.6 and not rows[10]["meets"]
+    assert rows[11]["metrics"]["tracking.mean_efficiency"] >= 0.2
+    assert "satellite_power.access_lost" in rows[11]["metrics"]
