@@ -2845,6 +2845,18 @@ components:
           - type: 'null'
           title: Terrain Mask
           description: horizon elevation by azimuth (from north through east), MOON_ME
+        traverse:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/Waypoint'
+            type: array
+            maxItems: 10000
+            minItems: 2
+          - type: 'null'
+          title: Traverse
+          description: 'a rover: time-tagged waypoints in MOON_ME (increasing times), followed along the
+            great circle between them and held at the ends; when given, lat_deg, lon_deg and height_m
+            are not used'
       additionalProperties: false
       type: object
       title: SiteSpec
@@ -3374,6 +3386,36 @@ components:
       - planes
       title: WalkerConstellation
       description: Walker T/P/F delta or star pattern.
+    Waypoint:
+      properties:
+        time:
+          type: string
+          format: date-time
+          title: Time
+          description: when the rover is here, UTC
+        lat_deg:
+          type: number
+          maximum: 90.0
+          minimum: -90.0
+          title: Lat Deg
+        lon_deg:
+          type: number
+          maximum: 360.0
+          minimum: -180.0
+          title: Lon Deg
+        height_m:
+          type: number
+          maximum: 20000.0
+          minimum: -10000.0
+          title: Height M
+          default: 0.0
+      additionalProperties: false
+      type: object
+      required:
+      - time
+      - lat_deg
+      - lon_deg
+      title: Waypoint
     WebhookSecretPublic:
       properties:
         secret:

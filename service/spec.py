@@ -7,6 +7,7 @@ degrees here (API fields) and converted to radians once, in ``workers.spec_adapt
 
 from __future__ import annotations
 
+import itertools
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
@@ -222,6 +223,13 @@ class HorizonPoint(_Model):
     elevation_deg: float = Field(ge=-10.0, le=90.0)
 
 
+class Waypoint(_Model):
+    time: UtcDatetime = Field(description="when the rover is here, UTC")
+    lat_deg: float = Field(ge=-90.0, le=90.0)
+    lon_deg: float = Field(ge=-180.0, le=360.0)
+    height_m: float = Field(0.0, ge=-10000.0, le=20000.0)
+
+
 class SiteSpec(_Model):
     lat_deg: float = Field(-90.0, ge=-90.0, le=90.0)
     lon_deg: float = Field(0.0, ge=-180.0, le=360.0)
@@ -233,6 +241,22 @@ class SiteSpec(_Model):
         max_length=3600,
         description="horizon elevation by azimuth (from north through east), MOON_ME",
     )
+    traverse: list[Waypoint] | None = Field(
+        None,
+        min_length=2,
+        max_length=10000,
+        description="a rover: time-tagged waypoints in MOON_ME (increasing times), followed "
+        "along the great circle between them and held at the ends; when given, lat_deg, "
+        "lon_deg and height_m are not used",
+    )
+
+    @model_validator(mode="after")
+    def _increasing(self) -> SiteSpec:
+        if self.traverse is not None:
+            times = [w.time for w in self.traverse]
+            if any(b <= a for a, b in itertools.pairwise(times)):
+                raise ValueError("traverse: the waypoint times must increase")
+        return self
 
 
 class LinkSpec(_Model):

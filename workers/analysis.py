@@ -30,7 +30,8 @@ from service.summary import (
 )
 from workers.astro.constants import R_MOON_MEAN_KM
 from workers.astro.propagation import Ephemeris
-from workers.astro.site import Site
+from workers.astro.site import Site, Traverse
+from workers.astro.time import tdb_s_from_utc_array
 from workers.mission import access, events, link, metrics, selection, series, station_keeping
 from workers.mission.energy import BatteryModel, simulate
 from workers.mission.formation import (
@@ -213,12 +214,20 @@ def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
     )
 
 
-def _site(spec: ScenarioSpec) -> tuple[Site, Horizon]:
-    """The receiver's site on the surface (rad, km) and its terrain horizon (azimuths and
-    elevations, rad), if any."""
-    surface = Site(
-        np.deg2rad(spec.site.lat_deg), np.deg2rad(spec.site.lon_deg), spec.site.height_m / 1000.0
-    )
+def _site(spec: ScenarioSpec) -> tuple[Site | Traverse, Horizon]:
+    """The receiver on the surface — a fixed site, or a rover on its traverse (rad, km) —
+    and its terrain horizon (azimuths and elevations, rad), if any."""
+    site = spec.site
+    surface: Site | Traverse
+    if site.traverse is not None:
+        surface = Traverse(
+            tdb_s_from_utc_array([w.time for w in site.traverse]),
+            np.deg2rad([w.lat_deg for w in site.traverse]),
+            np.deg2rad([w.lon_deg for w in site.traverse]),
+            np.array([w.height_m / 1000.0 for w in site.traverse]),
+        )
+    else:
+        surface = Site(np.deg2rad(site.lat_deg), np.deg2rad(site.lon_deg), site.height_m / 1000.0)
     horizon = None
     if spec.site.terrain_mask:
         horizon = (

@@ -130,13 +130,15 @@ def czml_inputs(out: ScenarioOutputs) -> dict[str, Any]:
         "offsets_s": np.arange(0, spec["samples"], stride) * float(spec["step_s"]),
         "t_tdb_s": _grid_tdb(spec)[::stride],
         "r_icrf_km": positions,
-        "rover_lat_lon_height": (
-            spec["site"]["lat_deg"],
-            spec["site"]["lon_deg"],
-            spec["site"].get("height_m", 0.0),
-        ),
+        "rover_lat_lon_height": _rover_start(spec["site"]),
         "beams": beams,
     }
+
+
+def _rover_start(site: dict[str, Any]) -> tuple[float, float, float]:
+    """Where the scene puts the rover: the site, or the first waypoint of its traverse."""
+    place = site["traverse"][0] if site.get("traverse") else site
+    return place["lat_deg"], place["lon_deg"], place.get("height_m", 0.0)
 
 
 def _grid_tdb(spec: dict[str, Any]) -> np.ndarray:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from service.problems import ProblemError
 from service.submission import resolve_body
 from workers.analysis import analyse, analyse_geometry, geometry_key
 from workers.pipeline import run_scenario
@@ -59,3 +60,20 @@ def test_a_rule_that_weighs_power_shares_nothing_across_links(base):
     brighter = _spec(selection={"rule": "max_power"}, link={"transmit_power_w": 2500.0})
     assert geometry_key(by_power) != geometry_key(brighter)
     assert geometry_key(by_power) == geometry_key(by_power.model_copy(update={"name": "again"}))
+
+
+def test_a_rover_on_a_traverse_sees_other_passes_than_the_fixed_site(base):
+    spec, _, fixed = base
+    start = spec.epoch.isoformat()
+    end = "2025-01-01T03:00:00+00:00"
+    parked = [{"time": start, "lat_deg": -90.0, "lon_deg": 0.0},
+              {"time": end, "lat_deg": -90.0, "lon_deg": 0.0}]  # fmt: skip
+    driving = [{"time": start, "lat_deg": -90.0, "lon_deg": 0.0},
+               {"time": end, "lat_deg": -60.0, "lon_deg": 0.0}]  # fmt: skip
+    _, still = run_scenario(_spec(site={"traverse": parked}))
+    _, moved = run_scenario(_spec(site={"traverse": driving}))
+    assert still.summary.access == fixed.summary.access  # parked at the fixed site
+    assert moved.summary.access != fixed.summary.access
+    backwards = list(reversed(driving))
+    with pytest.raises(ProblemError, match="waypoint times must increase"):
+        _spec(site={"traverse": backwards})
