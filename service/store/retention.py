@@ -12,7 +12,13 @@ from sqlalchemy import delete, select
 from service.status import FINISHED
 from service.store.database import Database
 from service.store.oem_texts import purge_unused
-from service.store.tables import EphemerisEntry, IdempotencyRecord, Scenario, Sweep
+from service.store.tables import (
+    EphemerisEntry,
+    IdempotencyRecord,
+    Scenario,
+    Sweep,
+    WebhookDelivery,
+)
 
 __all__ = ["Purged", "purge_before"]
 
@@ -30,7 +36,7 @@ def purge_before(db: Database, cutoff: datetime, keep_keys: set[str]) -> Purged:
     idempotency records go with them), sweeps created before it (a point whose scenario is
     gone reads "deleted"), and ephemerides last used before it that no key in ``keep_keys``
     (those live scenarios need) names, and uploaded OEM texts last stored before it that no
-    remaining scenario names."""
+    remaining scenario names; webhook deliveries made before it go too."""
     with db.write() as s:
         old = list(
             s.scalars(
@@ -44,6 +50,8 @@ def purge_before(db: Database, cutoff: datetime, keep_keys: set[str]) -> Purged:
             s.execute(delete(IdempotencyRecord).where(IdempotencyRecord.scenario_id.in_(ids)))
             s.execute(delete(Scenario).where(Scenario.id.in_(ids)))
         sweeps = s.execute(delete(Sweep).where(Sweep.created_at < cutoff)).rowcount
+        # notices made before the cut-off: their subjects finished before it
+        s.execute(delete(WebhookDelivery).where(WebhookDelivery.created_at < cutoff))
         stale = [
             k
             for k in s.scalars(

@@ -140,9 +140,11 @@ def test_retention_deletes_what_finished_before_the_cutoff_and_keeps_the_rest(
     run_until_idle(settings)
     body = small_scenario(samples=60)
     live = client.post("/v1/scenarios", json=body).json()["id"]  # queued: never purged
+    store.webhooks.add("scenario", old, None, "http://127.0.0.1/hook", {"type": "x"})
     purged = purge_before(store.db, now_utc() + timedelta(seconds=1), store.scenarios.active_keys())
     assert purged.scenarios == 1 and purged.ephemerides == 4
     assert client.get(f"/v1/scenarios/{old}").status_code == 404
+    assert store.webhooks.of(old) is None  # its notice went with it
     assert client.get(f"/v1/scenarios/{live}").json()["status"] == "queued"
     nothing = purge_before(store.db, now_utc() - timedelta(days=1), set())
     assert nothing.scenarios == nothing.sweeps == nothing.ephemerides == nothing.oem_texts == 0
