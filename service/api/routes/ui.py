@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hmac
 import secrets
+from dataclasses import dataclass
 from html import escape
 from typing import Annotated, Any
 from urllib.parse import parse_qs, quote
@@ -344,15 +345,30 @@ def _points_table(headers: list[str], rows: list[tuple[str, list[str], bool]]) -
     return f"<section id=points><table id=points-table><tr>{head}</tr>{body}</table></section>"
 
 
-def _sweep_body(kind: str, sweep_id: str, name: str, status: str, metric: str, extra: str,
-                table: str, x_label: str) -> str:  # fmt: skip
-    api = f"/v1/{kind}s/{sweep_id}"
+@dataclass(frozen=True)
+class _SweepView:
+    """What a sweep's or a design's page shows: the subject, the metric plotted first, a note
+    after its status (a design's chosen K), the points table and the plot's x label."""
+
+    kind: str
+    id: str
+    name: str
+    status: str
+    metric: str
+    note: str
+    table: str
+    x_label: str
+
+
+def _sweep_body(v: _SweepView) -> str:
+    api = f"/v1/{v.kind}s/{v.id}"
     return (
-        f"<main id=sweep data-kind={kind} data-id={sweep_id} data-metric='{escape(metric)}' "
-        f"data-status={status}><h1>{escape(name)}</h1><p>{kind}, status <b>{status}</b>{extra}"
-        f" · <a href='{api}'>JSON</a> · <a href='/v1/sweeps/{sweep_id}?format=csv'>CSV</a></p>"
+        f"<main id=sweep data-kind={v.kind} data-id={v.id} data-metric='{escape(v.metric)}' "
+        f"data-status={v.status}><h1>{escape(v.name)}</h1><p>{v.kind}, status "
+        f"<b>{v.status}</b>{v.note} · <a href='{api}'>JSON</a> · "
+        f"<a href='/v1/sweeps/{v.id}?format=csv'>CSV</a></p>"
         "<label>metric <select id=metric></select></label>"
-        f"<div id=metric-plot data-x-label='{escape(x_label)}'></div>{table}</main>"
+        f"<div id=metric-plot data-x-label='{escape(v.x_label)}'></div>{v.table}</main>"
     )
 
 
@@ -375,14 +391,16 @@ def sweep_page(sweep_id: str, store: StoreDep, viewer: ViewerDep) -> Response:
         for n, p in enumerate(table.points)
     ]
     body = _sweep_body(
-        "sweep",
-        table.id,
-        table.name,
-        table.status,
-        "tracking.mean_efficiency",
-        "",
-        _points_table(["point", *names, "status", *metrics], rows),
-        names[0] if len(names) == 1 else "point",
+        _SweepView(
+            kind="sweep",
+            id=table.id,
+            name=table.name,
+            status=table.status,
+            metric="tracking.mean_efficiency",
+            note="",
+            table=_points_table(["point", *names, "status", *metrics], rows),
+            x_label=names[0] if len(names) == 1 else "point",
+        )
     )
     return _page(table.name, body, viewer, (*SCRIPTS, "/static/ui/sweep.js"))
 
@@ -407,13 +425,15 @@ def design_page(design_id: str, store: StoreDep, viewer: ViewerDep) -> Response:
     ]
     chosen = f", chosen K <b id=chosen-k>{view.chosen_k}</b>" if view.chosen_k else ""
     body = _sweep_body(
-        "design",
-        view.id,
-        view.name,
-        view.status,
-        "access_rate",
-        chosen,
-        _points_table(["K", "status", "meets", *metrics], rows),
-        "K",
+        _SweepView(
+            kind="design",
+            id=view.id,
+            name=view.name,
+            status=view.status,
+            metric="access_rate",
+            note=chosen,
+            table=_points_table(["K", "status", "meets", *metrics], rows),
+            x_label="K",
+        )
     )
     return _page(view.name, body, viewer, (*SCRIPTS, "/static/ui/sweep.js"))
