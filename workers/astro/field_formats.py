@@ -80,20 +80,20 @@ def _int(text: str, line: int, what: str) -> int:
         raise FieldFormatError(line, f"{what}: {text.strip()[:40]!r} is not an integer") from None
 
 
-def _km(text: str, line: int, what: str) -> float:
-    """A value given in metres (or m³/s² for GM, with ``what`` saying so) as kilometres,
-    scaled exactly in decimal: 10⁻³ for a length, 10⁻⁹ for GM."""
+def _km(text: str, line: int, what: str, power: int = 1) -> float:
+    """A value in mᵖ (p = 1 for a length, 3 for GM in m³/s²) as kmᵖ, scaled exactly in
+    decimal by 10⁻³ᵖ."""
     _float(text, line, what)  # refuses what is not a finite number, with the line
     try:
         value = Decimal(text.strip().replace("D", "E").replace("d", "e"))
     except InvalidOperation:
         raise FieldFormatError(line, f"{what}: {text.strip()[:40]!r} is not a number") from None
-    return float(value.scaleb(-9 if what == "GM" else -3))
+    return float(value.scaleb(-3 * power))
 
 
-def _metres(value_km: float, gm: bool) -> str:
-    """The exact decimal of a kilometre value in metres (m³/s² for GM)."""
-    return str(Decimal(repr(value_km)).scaleb(9 if gm else 3))
+def _metres(value_km: float, power: int = 1) -> str:
+    """The exact decimal of a kmᵖ value in mᵖ (p = 3 for GM)."""
+    return str(Decimal(repr(value_km)).scaleb(3 * power))
 
 
 class _Coefficients:
@@ -212,7 +212,8 @@ def _parse_cof(numbered: Iterator[tuple[int, str]], name: str, max_degree: int) 
             rest = text[14:].split()
             if len(rest) < 3:
                 raise FieldFormatError(number, "POTFIELD needs a flag, GM [m³/s²] and R [m]")
-            gm, radius = _km(rest[1], number, "GM"), _km(rest[2], number, "reference radius")
+            gm = _km(rest[1], number, "GM", power=3)
+            radius = _km(rest[2], number, "reference radius")
             table = _Coefficients(degree, max_degree)
         elif text.startswith("RECOEF"):
             if table is None:
@@ -260,7 +261,7 @@ def _parse_grv(numbered: Iterator[tuple[int, str]], name: str, max_degree: int) 
     normalised = keys.get("normalized", (0, "yes"))[1].lower() in ("yes", "true", "1")
     return table.field(
         name,
-        _km(gm_text, gm_line, "GM"),
+        _km(gm_text, gm_line, "GM", power=3),
         _km(radius_text, radius_line, "reference radius"),
         normalised,
     )
@@ -292,7 +293,7 @@ def write_field(field: GravityField, fmt: str) -> str:
         lines = [
             "COMMENT",
             f"C  {field.name}: written by LunarBeam (fully normalised, principal-axis frame)",
-            f"POTFIELD{d:3d}{d:3d}  0 {_metres(gm, True)} {_metres(radius, False)} 1.0",
+            f"POTFIELD{d:3d}{d:3d}  0 {_metres(gm, power=3)} {_metres(radius)} 1.0",
         ]
         lines += [
             f"RECOEF  {n:3d}{m:3d}   {c:.16e}" + (f" {s:.16e}" if m else "") for n, m, c, s in rows
@@ -306,8 +307,8 @@ def write_field(field: GravityField, fmt: str) -> str:
             "    CentralBody  Moon",
             f"    Degree       {d}",
             f"    Order        {d}",
-            f"    Gm           {_metres(gm, True)}",
-            f"    RefDistance  {_metres(radius, False)}",
+            f"    Gm           {_metres(gm, power=3)}",
+            f"    RefDistance  {_metres(radius)}",
             "    Normalized   Yes",
             "    BEGIN Coefficients",
             *(f"        {n} {m} {c:.16e} {s:.16e}" for n, m, c, s in rows),
