@@ -202,14 +202,16 @@ def test_a_running_scenario_shows_progress_then_its_results_without_reload(brows
 def test_sweep_and_design_pages_list_their_points(browser, served):
     page, foreign = _page(browser, served["base"])
     page.goto(f"{served['base']}/ui/sweeps/{served['sweep']}")
-    page.wait_for_selector("#sweep[data-status=succeeded]")
+    page.wait_for_selector("#sweep[data-points]")  # the script has drawn the plot
+    assert page.get_attribute("#sweep", "data-status") == "succeeded"
     assert page.locator("#points-table tr").count() == 1 + 2
     assert page.locator("#metric-plot canvas").count() >= 1
     _shot(page, "sweep.png")
 
     design = httpx.get(f"{served['base']}/v1/designs/{served['design']}").json()
     page.goto(f"{served['base']}/ui/designs/{served['design']}")
-    page.wait_for_selector("#sweep[data-status=succeeded]")
+    page.wait_for_selector("#sweep[data-points]")
+    assert page.get_attribute("#sweep", "data-status") == "succeeded"
     assert page.locator("#points-table tr").count() == 1 + 3
     chosen = page.locator("#points-table tr.chosen td").first.inner_text()
     assert design["chosen_k"] is not None and chosen == str(design["chosen_k"])
