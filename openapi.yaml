@@ -374,6 +374,17 @@ paths:
           description: 'or Accept: text/csv'
           title: Format
         description: 'or Accept: text/csv'
+      - name: receiver
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 32
+          - type: 'null'
+          description: 'with several receivers: whose (default the first)'
+          title: Receiver
+        description: 'with several receivers: whose (default the first)'
       responses:
         '200':
           description: JSON or CSV
@@ -594,6 +605,17 @@ paths:
         schema:
           type: string
           title: Scenario Id
+      - name: receiver
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 32
+          - type: 'null'
+          description: 'with several receivers: whose (default the first)'
+          title: Receiver
+        description: 'with several receivers: whose (default the first)'
       responses:
         '200':
           description: Successful Response
@@ -642,6 +664,17 @@ paths:
           description: 'or Accept: text/csv'
           title: Format
         description: 'or Accept: text/csv'
+      - name: receiver
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 32
+          - type: 'null'
+          description: 'with several receivers: whose (default the first)'
+          title: Receiver
+        description: 'with several receivers: whose (default the first)'
       responses:
         '200':
           description: JSON or CSV
@@ -1845,6 +1878,29 @@ components:
       - v_km_s
       - impact_time
       title: EphemerisPublic
+    FleetPublic:
+      properties:
+        all_linked_rate:
+          type: number
+          title: All Linked Rate
+          description: fraction of samples with every receiver linked
+        any_linked_rate:
+          type: number
+          title: Any Linked Rate
+          description: fraction of samples with any receiver linked
+        mean_total_power_w:
+          additionalProperties:
+            type: number
+          type: object
+          title: Mean Total Power W
+          description: 'per panel kind: the receivers'' mean harvested powers summed (W)'
+      type: object
+      required:
+      - all_linked_rate
+      - any_linked_rate
+      - mean_total_power_w
+      title: FleetPublic
+      description: All receivers together.
     ForceModelSpec:
       properties:
         gravity:
@@ -2299,6 +2355,82 @@ components:
       - overrides:
           samples: 1440
         preset: paper-40-quad
+    ReceiverSite:
+      properties:
+        lat_deg:
+          type: number
+          maximum: 90.0
+          minimum: -90.0
+          title: Lat Deg
+          default: -90.0
+        lon_deg:
+          type: number
+          maximum: 360.0
+          minimum: -180.0
+          title: Lon Deg
+          default: 0.0
+        height_m:
+          type: number
+          maximum: 20000.0
+          minimum: -10000.0
+          title: Height M
+          default: 0.0
+        elevation_mask_deg:
+          type: number
+          maximum: 90.0
+          minimum: -10.0
+          title: Elevation Mask Deg
+          default: 0.0
+        terrain_mask:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/HorizonPoint'
+            type: array
+            maxItems: 3600
+            minItems: 2
+          - type: 'null'
+          title: Terrain Mask
+          description: horizon elevation by azimuth (from north through east), MOON_ME
+        traverse:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/Waypoint'
+            type: array
+            maxItems: 10000
+            minItems: 2
+          - type: 'null'
+          title: Traverse
+          description: 'a rover: time-tagged waypoints in MOON_ME (increasing times), followed along the
+            great circle between them and held at the ends; when given, lat_deg, lon_deg and height_m
+            are not used'
+        name:
+          type: string
+          pattern: ^[A-Za-z][A-Za-z0-9_-]{0,31}$
+          title: Name
+        panels:
+          anyOf:
+          - items:
+              type: string
+              enum:
+              - tracking
+              - fixed
+            type: array
+            maxItems: 2
+            minItems: 1
+          - type: 'null'
+          title: Panels
+        battery:
+          anyOf:
+          - $ref: '#/components/schemas/BatterySpec'
+          - type: 'null'
+      additionalProperties: false
+      type: object
+      required:
+      - name
+      title: ReceiverSite
+      description: 'One of several receivers: a fixed site or a rover on its traverse, with its own
+
+        panels (default: the scenario''s) and optional battery.'
     ReceiverSpec:
       properties:
         diameter_m:
@@ -2316,6 +2448,29 @@ components:
       additionalProperties: false
       type: object
       title: ReceiverSpec
+    ReceiverSummaryPublic:
+      properties:
+        access:
+          $ref: '#/components/schemas/AccessPublic'
+        handovers:
+          type: integer
+          title: Handovers
+        panels:
+          additionalProperties:
+            $ref: '#/components/schemas/PanelPublic'
+          type: object
+          title: Panels
+        battery:
+          anyOf:
+          - $ref: '#/components/schemas/BatteryPublic'
+          - type: 'null'
+      type: object
+      required:
+      - access
+      - handovers
+      - panels
+      title: ReceiverSummaryPublic
+      description: One receiver's metrics, as the scenario's own fields give them for the primary.
     Requirement:
       properties:
         access_rate:
@@ -2648,6 +2803,18 @@ components:
           anyOf:
           - $ref: '#/components/schemas/BatterySpec'
           - type: 'null'
+        receivers:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/ReceiverSite'
+            type: array
+            maxItems: 8
+            minItems: 1
+          - type: 'null'
+          title: Receivers
+          description: several receivers, each satellite beaming at most one of them and each receiving
+            at most one beam (selection.rule assigns them); the first is the primary, whose results fill
+            the scenario's own fields. site, panels and battery are then those of the receivers
         station_keeping:
           $ref: '#/components/schemas/StationKeepingSpec'
         callback_url:
@@ -2789,7 +2956,13 @@ components:
           enum:
           - min_range
           - max_power
+          - max_total_power
+          - max_min_power
           title: Rule
+          description: 'min_range: the nearest satellite (with several receivers: greedy by range); max_power:
+            the most power on selection.panel; with several receivers max_total_power maximises their
+            sum (optimal assignment) and max_min_power the least-served receiver''s (fairness); for one
+            receiver both are max_power'
           default: min_range
         min_dwell_s:
           type: number
@@ -3042,6 +3215,18 @@ components:
         satellite_power:
           anyOf:
           - $ref: '#/components/schemas/SatellitePowerPublic'
+          - type: 'null'
+        receivers:
+          anyOf:
+          - additionalProperties:
+              $ref: '#/components/schemas/ReceiverSummaryPublic'
+            type: object
+          - type: 'null'
+          title: Receivers
+          description: 'with several receivers: each one''s metrics (the first is primary)'
+        fleet:
+          anyOf:
+          - $ref: '#/components/schemas/FleetPublic'
           - type: 'null'
       type: object
       required:

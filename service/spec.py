@@ -274,7 +274,13 @@ class ReceiverSpec(_Model):
 
 
 class SelectionSpec(_Model):
-    rule: Literal["min_range", "max_power"] = "min_range"
+    rule: Literal["min_range", "max_power", "max_total_power", "max_min_power"] = Field(
+        "min_range",
+        description="min_range: the nearest satellite (with several receivers: greedy by "
+        "range); max_power: the most power on selection.panel; with several receivers "
+        "max_total_power maximises their sum (optimal assignment) and max_min_power the "
+        "least-served receiver's (fairness); for one receiver both are max_power",
+    )
     min_dwell_s: float = Field(0.0, ge=0.0, le=86400.0)
     panel: Literal["tracking", "fixed"] | None = Field(
         None, description="panel whose power max_power maximises (default: the first listed)"
@@ -298,6 +304,15 @@ class BatterySpec(_Model):
 
 
 Panel = Literal["tracking", "fixed"]
+
+
+class ReceiverSite(SiteSpec):
+    """One of several receivers: a fixed site or a rover on its traverse, with its own
+    panels (default: the scenario's) and optional battery."""
+
+    name: str = Field(pattern=r"^[A-Za-z][A-Za-z0-9_-]{0,31}$")
+    panels: list[Panel] | None = Field(None, min_length=1, max_length=2)
+    battery: BatterySpec | None = None
 
 
 class ScenarioSpec(_Model):
@@ -326,6 +341,15 @@ class ScenarioSpec(_Model):
     fixed_model: Literal["cosine", "projected"] = "cosine"
     selection: SelectionSpec = Field(default_factory=SelectionSpec)
     battery: BatterySpec | None = None
+    receivers: list[ReceiverSite] | None = Field(
+        None,
+        min_length=1,
+        max_length=8,
+        description="several receivers, each satellite beaming at most one of them and each "
+        "receiving at most one beam (selection.rule assigns them); the first is the primary, "
+        "whose results fill the scenario's own fields. site, panels and battery are then "
+        "those of the receivers",
+    )
     station_keeping: StationKeepingSpec = Field(default_factory=StationKeepingSpec)
 
     @model_validator(mode="after")
@@ -345,6 +369,15 @@ class ScenarioSpec(_Model):
         self.duration_s = None
         if self.selection.panel is not None and self.selection.panel not in self.panels:
             raise ValueError(f"selection.panel {self.selection.panel!r} is not in panels")
+        if self.receivers is not None:
+            names = [r.name for r in self.receivers]
+            if len(set(names)) != len(names):
+                raise ValueError("receivers: the names must differ")
+            if self.satellites.transmitter_power is not None:
+                raise ValueError(
+                    "receivers: satellites on their own power serve one receiver for now "
+                    "(leave out satellites.transmitter_power or use one receiver)"
+                )
         end = self.epoch.timestamp() + (self.samples - 1) * self.step_s
         if end > EPHEMERIS_LAST.timestamp():
             raise ValueError("the window must end before 2149-12-31 (DE440 coverage)")

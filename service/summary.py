@@ -65,6 +65,25 @@ class SatellitePowerPublic(BaseModel):
     )
 
 
+class ReceiverSummaryPublic(BaseModel):
+    """One receiver's metrics, as the scenario's own fields give them for the primary."""
+
+    access: AccessPublic
+    handovers: int
+    panels: dict[str, PanelPublic]
+    battery: BatteryPublic | None = None
+
+
+class FleetPublic(BaseModel):
+    """All receivers together."""
+
+    all_linked_rate: float = Field(description="fraction of samples with every receiver linked")
+    any_linked_rate: float = Field(description="fraction of samples with any receiver linked")
+    mean_total_power_w: dict[str, float] = Field(
+        description="per panel kind: the receivers' mean harvested powers summed (W)"
+    )
+
+
 class StationKeepingPublic(BaseModel):
     phase_tolerance_deg: float
     min_altitude_km: float
@@ -138,6 +157,10 @@ class SummaryPublic(BaseModel):
     initialisation: InitialisationPublic | None = None
     formation: FormationPublic | None = None
     satellite_power: SatellitePowerPublic | None = None
+    receivers: dict[str, ReceiverSummaryPublic] | None = Field(
+        None, description="with several receivers: each one's metrics (the first is primary)"
+    )
+    fleet: FleetPublic | None = None
 
     def document(self) -> dict[str, Any]:
         """The stored and exported JSON form: absent parts (no battery, no formation for an

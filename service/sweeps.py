@@ -213,6 +213,8 @@ def metrics_row(summary: SummaryPublic | None) -> dict[str, float | int | None]:
         "min_best_elevation_deg": summary.access.min_best_elevation_deg,
         "handovers": summary.handovers,
     }
+    for name, receiver in (summary.receivers or {}).items():
+        row[f"receivers.{name}.access_rate"] = receiver.access.access_rate
     if summary.satellite_power is not None:
         row["satellite_power.access_lost"] = summary.satellite_power.access_lost
         row["satellite_power.min_soc"] = summary.satellite_power.min_soc

@@ -17,22 +17,33 @@ from typing import Any
 
 import numpy as np
 
-from service.spec import ScenarioSpec
+from service.spec import ScenarioSpec, SiteSpec
 from service.summary import (
     AccessPublic,
     BatteryPublic,
+    FleetPublic,
     FormationPublic,
     InitialisationPublic,
     PanelPublic,
+    ReceiverSummaryPublic,
     SatellitePowerPublic,
     StationKeepingPublic,
     SummaryPublic,
 )
 from workers.astro.constants import R_MOON_MEAN_KM
 from workers.astro.propagation import Ephemeris
-from workers.astro.site import Site, Traverse
+from workers.astro.site import Site, Topocentric, Traverse
 from workers.astro.time import tdb_s_from_utc_array
-from workers.mission import access, events, link, metrics, selection, series, station_keeping
+from workers.mission import (
+    access,
+    assignment,
+    events,
+    link,
+    metrics,
+    selection,
+    series,
+    station_keeping,
+)
 from workers.mission.energy import BatteryModel, simulate
 from workers.mission.formation import (
     argument_of_latitude_rad,
@@ -126,6 +137,8 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris, shared: Geometry | None = None) 
     """Access, selection, link and metrics for a propagated scenario (numpy, no I/O);
     ``shared`` is the geometry of a scenario with the same ``geometry_key`` and ephemerides,
     if one was computed already."""
+    if spec.receivers is not None:
+        return _analyse_receivers(spec, eph)
     geometry = shared if shared is not None else analyse_geometry(spec, eph)
     params = link_parameters(spec)
     beam = geometry.beam
@@ -155,21 +168,125 @@ def analyse(spec: ScenarioSpec, eph: Ephemeris, shared: Geometry | None = None) 
     return AnalysisResult(summary, columns, geometry.windows, plan)
 
 
-def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
-    """The link-independent stage of ``analyse``: access, selection, formation, windows and
-    the beaming boundaries."""
+@dataclass(frozen=True)
+class _Seen:
+    """A receiver's view of the satellites: its position and axes at the samples, masks, and
+    the access geometry."""
+
+    site: Topocentric
+    mask_rad: float
+    horizon: Horizon
+    geo: access.AccessGeometry
+
+
+def _seen(spec: ScenarioSpec, eph: Ephemeris) -> _Seen:
     surface, horizon = _site(spec)
     site = surface.in_icrf(eph.t_tdb_s)
-    mask_rad = np.deg2rad(spec.site.elevation_mask_deg)
-    geo = access.geometry(eph.r_km, eph.valid, site, mask_rad, horizon)
+    mask_rad = float(np.deg2rad(spec.site.elevation_mask_deg))
+    return _Seen(
+        site, mask_rad, horizon, access.geometry(eph.r_km, eph.valid, site, mask_rad, horizon)
+    )
+
+
+def receiver_specs(spec: ScenarioSpec) -> list[ScenarioSpec]:
+    """One single-receiver scenario per receiver: its site, panels and battery."""
+    out = []
+    for receiver in spec.receivers or []:
+        site = SiteSpec.model_validate(receiver.model_dump(exclude={"name", "panels", "battery"}))
+        panels = receiver.panels or spec.panels
+        chosen_panel = spec.selection.panel if spec.selection.panel in panels else None
+        update = {
+            "site": site,
+            "panels": panels,
+            "battery": receiver.battery,
+            "receivers": None,
+            "selection": spec.selection.model_copy(update={"panel": chosen_panel}),
+        }
+        out.append(spec.model_copy(update=update))
+    return out
+
+
+def _analyse_receivers(spec: ScenarioSpec, eph: Ephemeris) -> AnalysisResult:
+    """Several receivers: the joint assignment (``workers.mission.assignment``), then each
+    receiver analysed as a scenario of its own with that selection. The primary (first)
+    receiver's results are the scenario's own fields; the others' series are prefixed with
+    their name (``rover.range_km``), their windows carry ``receiver`` and their schedules sit
+    under ``schedule["receivers"]``."""
+    specs = receiver_specs(spec)
+    names = [r.name for r in spec.receivers or []]
+    params = link_parameters(spec)
+    seen = [_seen(s, eph) for s in specs]
+    scores = np.stack(
+        [
+            _selection_score(s, params)(v.geo.range_km, v.geo.elevation_rad)
+            for s, v in zip(specs, seen, strict=True)
+        ]
+    )
+    rule = spec.selection.rule if spec.selection.rule in assignment.RULES else "max_total_power"
+    chosen = assignment.assign(
+        scores, np.stack([v.geo.visible for v in seen]), rule, spec.step_s,
+        spec.selection.min_dwell_s,
+    )  # fmt: skip
+    results = [
+        analyse(s, eph, analyse_geometry(s, eph, seen[r], chosen[r], with_formation=r == 0))
+        for r, s in enumerate(specs)
+    ]
+    primary = results[0]
+    summary = primary.summary.model_copy()
+    summary.receivers = {
+        name: ReceiverSummaryPublic(
+            access=res.summary.access,
+            handovers=res.summary.handovers,
+            panels=res.summary.panels,
+            battery=res.summary.battery,
+        )
+        for name, res in zip(names, results, strict=True)
+    }
+    linked = chosen > 0
+    totals: dict[str, float] = {}
+    for res in results:
+        for panel, values in res.summary.panels.items():
+            totals[panel] = totals.get(panel, 0.0) + values.mean_harvested_power_w
+    summary.fleet = FleetPublic(
+        all_linked_rate=float(linked.all(axis=0).mean()),
+        any_linked_rate=float(linked.any(axis=0).mean()),
+        mean_total_power_w=totals,
+    )
+    columns = dict(primary.series)
+    windows = list(primary.windows)
+    plans = {}
+    for name, res in zip(names[1:], results[1:], strict=True):
+        columns.update({f"{name}.{column}": values for column, values in res.series.items()})
+        windows += [{**w, "receiver": name} for w in res.windows]
+        plans[name] = res.schedule
+    return AnalysisResult(summary, columns, windows, {**primary.schedule, "receivers": plans})
+
+
+def analyse_geometry(
+    spec: ScenarioSpec,
+    eph: Ephemeris,
+    seen: _Seen | None = None,
+    assigned: np.ndarray | None = None,
+    with_formation: bool = True,
+) -> Geometry:
+    """The link-independent stage of ``analyse``: access, selection, formation, windows and
+    the beaming boundaries. With ``assigned`` (one of several receivers: the satellite the
+    joint assignment gave it per sample) that is the selection; the formation, the same for
+    every receiver, is computed ``with_formation`` only."""
+    seen = seen or _seen(spec, eph)
+    site, mask_rad, horizon, geo = seen.site, seen.mask_rad, seen.horizon, seen.geo
     score_of = _selection_score(spec, link_parameters(spec))
     score = score_of(geo.range_km, geo.elevation_rad)
-    unlimited = selection.select(score, geo.visible, spec.step_s, spec.selection.min_dwell_s)
     bus = power_bus(spec)
     soc = lit = None
-    if bus is None:
-        chosen = unlimited
+    if assigned is not None:
+        chosen = unlimited = assigned
+    elif bus is None:
+        chosen = unlimited = selection.select(
+            score, geo.visible, spec.step_s, spec.selection.min_dwell_s
+        )
     else:
+        unlimited = selection.select(score, geo.visible, spec.step_s, spec.selection.min_dwell_s)
         lit = sunlit(eph.r_km, eph.t_tdb_s)
         chosen, soc = selection.select_powered(
             score, geo.visible, spec.step_s, spec.selection.min_dwell_s, lit, bus
@@ -186,7 +303,7 @@ def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
         columns.update({series.satellite_soc(k + 1): soc[k] for k in range(soc.shape[0])})
         columns[series.FLEET_MIN_SOC] = soc.min(axis=0)
     formation = None
-    if spec.satellites.oem is None:
+    if spec.satellites.oem is None and with_formation:
         formation, formation_columns = _formation(spec, eph)
         columns.update(formation_columns)
     event_geometry = events.EventGeometry(
@@ -208,7 +325,7 @@ def analyse_geometry(spec: ScenarioSpec, eph: Ephemeris) -> Geometry:
         initialisation=_initialisation(spec, eph),
         formation=formation,
         windows=_windows(spec, event_geometry, geo, eph.valid),
-        unlimited=None if bus is None else _beaming(geo, unlimited),
+        unlimited=None if bus is None or assigned is not None else _beaming(geo, unlimited),
         sunlit_mean=None if lit is None else float(lit.mean()),
         min_soc=None if soc is None else float(soc.min()),
     )

@@ -266,7 +266,8 @@ def analyse_task(
             settings, lambda: _ephemeris_for(store, satellite_keys, grid_of(scenario).t_tdb_s)
         )
         _emit(key, "progress", fraction=0.3)
-        result = analyse(scenario, eph, _geometry_for(scenario, satellite_keys, eph))
+        shared = None if scenario.receivers else _geometry_for(scenario, satellite_keys, eph)
+        result = analyse(scenario, eph, shared)
         _emit(key, "progress", fraction=0.8)
         wrote = _with_database(
             settings,

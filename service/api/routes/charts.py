@@ -19,7 +19,13 @@ from pydantic import BaseModel, Field
 
 from service.api.deps import PrincipalDep, StoreDep
 from service.api.errors import ProblemError
-from service.api.routes.results import ORJSONResponse, succeeded_scenario, succeeded_window
+from service.api.routes.results import (
+    ORJSONResponse,
+    ReceiverQuery,
+    succeeded_scenario,
+    succeeded_window,
+)
+from service.receivers import receiver_of, schedule_of
 from service.time_grid import utc_epoch
 
 router = APIRouter(prefix="/v1/scenarios/{scenario_id}", tags=["results"])
@@ -115,10 +121,18 @@ def _ms(seconds: list[float]) -> list[float]:
     response_model=TimelinePublic,
     responses={409: {"description": "scenario not finished"}},
 )
-def get_timeline(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> ORJSONResponse:
+def get_timeline(
+    scenario_id: str,
+    store: StoreDep,
+    principal: PrincipalDep,
+    receiver: ReceiverQuery = None,
+) -> ORJSONResponse:
     """The beaming intervals and outages as compact columns, for the handover timeline."""
     scenario = succeeded_scenario(store, scenario_id, principal)
-    plan = store.results.schedule(scenario_id) or {"intervals": [], "outages": []}
+    part = receiver_of(scenario.spec, receiver)
+    plan = schedule_of(
+        store.results.schedule(scenario_id) or {"intervals": [], "outages": []}, part
+    )
     intervals, outages = plan["intervals"], plan["outages"]
     return ORJSONResponse(
         {

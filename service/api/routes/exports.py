@@ -19,6 +19,7 @@ from service.api.routes.results import (
     JSON_OR_CSV,
     FormatQuery,
     ORJSONResponse,
+    ReceiverQuery,
     succeeded_scenario,
     wants_csv,
 )
@@ -28,6 +29,7 @@ from service.exports.sources import stored_outputs
 from service.exports.spk import write_spk
 from service.exports.tables import csv_text, schedule_rows, schedule_table
 from service.problems import ProblemError
+from service.receivers import receiver_of, schedule_of
 
 router = APIRouter(prefix="/v1/scenarios/{scenario_id}", tags=["exports"])
 
@@ -65,6 +67,7 @@ def get_schedule(
     store: StoreDep,
     principal: PrincipalDep,
     format: FormatQuery = None,
+    receiver: ReceiverQuery = None,
 ) -> Response:
     """Who beams when: one row per beaming interval (satellite, start, end, duration,
     elevation and range at both ends, mean and minimum efficiency per panel) and per outage,
@@ -79,7 +82,7 @@ def get_schedule(
             "this result was stored before schedules were kept; submit the scenario again "
             "(its ephemerides are cached, so only the analysis runs)",
         )
-    table = schedule_table(scenario.spec, stored)
+    table = schedule_table(scenario.spec, schedule_of(stored, receiver_of(scenario.spec, receiver)))
     if wants_csv(request, format):
         return Response(csv_text(*schedule_rows(table, scenario.spec["panels"])), media_type=CSV)
     return ORJSONResponse(table)

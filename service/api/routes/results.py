@@ -25,6 +25,7 @@ from service.api.schemas import (
 from service.exports.oem import write_oem
 from service.exports.tables import ACCESS_COLUMNS, access_rows, csv_text
 from service.plot_kinds import PLOT_FIELDS, PLOTS
+from service.receivers import receiver_of, windows_of
 from service.status import ScenarioStatus
 from service.store import EphemerisUnavailable, Principal, ResultsNotReady, Store
 from service.store.tables import Scenario
@@ -83,6 +84,10 @@ def get_summary(scenario_id: str, store: StoreDep, principal: PrincipalDep) -> S
 
 
 FormatQuery = Annotated[Literal["json", "csv"] | None, Query(description="or Accept: text/csv")]
+ReceiverQuery = Annotated[
+    str | None,
+    Query(max_length=32, description="with several receivers: whose (default the first)"),
+]
 JSON_OR_CSV = {"content": {CSV: {"schema": {"type": "string"}}}, "description": "JSON or CSV"}
 
 
@@ -156,12 +161,14 @@ def get_access(
     store: StoreDep,
     principal: PrincipalDep,
     format: FormatQuery = None,
+    receiver: ReceiverQuery = None,
 ) -> Response:
     """Per-satellite visibility windows: first and last visible sample, duration (samples ×
     step), highest elevation, and the rise and set instants refined between samples (null at
     the scenario's edges or an impact). ``text/csv`` by ``Accept`` or ``format=csv``."""
     scenario = store.scenarios.get(scenario_id, principal.owner_filter)
-    rows = access_rows(scenario.spec, store.results.windows(scenario_id))
+    part = receiver_of(scenario.spec, receiver)
+    rows = access_rows(scenario.spec, windows_of(store.results.windows(scenario_id), part))
     if wants_csv(request, format):
         return Response(csv_text(ACCESS_COLUMNS, (r.values() for r in rows)), media_type=CSV)
     return ORJSONResponse(rows)

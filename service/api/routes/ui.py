@@ -251,11 +251,25 @@ def _summary_table(summary: SummaryPublic) -> str:
         f"<td>{p.max_efficiency_linked:.4f}</td><td>{p.energy_wh / 1000:.1f}</td></tr>"
         for panel, p in summary.panels.items()
     )
-    return head + (
+    table = head + (
         "<table id=summary><tr><th>panel</th><th>mean power (W)</th><th>mean "
         "efficiency</th><th>min efficiency linked</th><th>max efficiency linked</th>"
         f"<th>energy (kWh)</th></tr>{rows}</table>"
     )
+    if summary.receivers:
+        each = "".join(
+            f"<tr><td>{escape(name)}</td><td>{r.access.access_rate:.4f}</td>"
+            f"<td>{r.access.longest_outage_minutes:.0f}</td><td>{r.handovers}</td><td>"
+            + ", ".join(f"{p} {v.mean_harvested_power_w:.1f} W" for p, v in r.panels.items())
+            + "</td></tr>"
+            for name, r in summary.receivers.items()
+        )
+        table += (
+            "<table id=receivers><tr><th>receiver (the first is charted below)</th><th>access "
+            "rate</th><th>longest outage (min)</th><th>handovers</th><th>mean power</th></tr>"
+            f"{each}</table>"
+        )
+    return table
 
 
 def _downloads(api: str, fields: list[str]) -> str:

@@ -1,0 +1,33 @@
+"""Several receivers in the stored result: the primary's windows and schedule are the
+scenario's own; another receiver's windows carry its name (``receiver``) and its schedule is
+under ``schedule["receivers"][name]`` (``workers.analysis``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from service.problems import raise_invalid
+
+__all__ = ["receiver_of", "schedule_of", "windows_of"]
+
+
+def receiver_of(spec: dict[str, Any], name: str | None) -> str | None:
+    """None for the primary receiver (or a scenario with one); the name of another; 422 for a
+    name the scenario does not have."""
+    names = [r["name"] for r in spec.get("receivers") or []]
+    if name is None or (names and name == names[0]):
+        return None
+    if name not in names:
+        known = ", ".join(names) if names else "none: this scenario has one receiver"
+        raise_invalid([{"field": "receiver", "message": f"{name!r} is not a receiver ({known})"}])
+    return name
+
+
+def windows_of(windows: list[dict], receiver: str | None) -> list[dict]:
+    return [w for w in windows if w.get("receiver") == receiver]
+
+
+def schedule_of(schedule: dict, receiver: str | None) -> dict:
+    if receiver is None:
+        return {k: v for k, v in schedule.items() if k != "receivers"}
+    return schedule["receivers"][receiver]

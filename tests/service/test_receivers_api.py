@@ -1,0 +1,38 @@
+"""Several receivers over the API, on SQLite and PostgreSQL: the summary has each receiver,
+the series the rover's prefixed columns, and the schedule, windows and timeline of either
+receiver are one query parameter away; an unknown receiver is 422."""
+
+from __future__ import annotations
+
+from tests.service.conftest import small_scenario
+from tests.service.running import run_until_idle
+
+RECEIVERS = [
+    {"name": "base", "lat_deg": -90.0, "lon_deg": 0.0},
+    {"name": "rover", "lat_deg": -88.0, "lon_deg": 45.0, "panels": ["tracking"]},
+]
+
+
+def test_each_receivers_results_are_served(client, settings):
+    body = small_scenario(satellites=4, samples=120)
+    body["overrides"]["receivers"] = RECEIVERS
+    sid = client.post("/v1/scenarios", json=body).json()["id"]
+    run_until_idle(settings)
+    api = f"/v1/scenarios/{sid}"
+    summary = client.get(f"{api}/summary").json()
+    assert list(summary["receivers"]) == ["base", "rover"] and "fleet" in summary
+    series = client.get(f"{api}/timeseries", params={"fields": "rover.selected_satellite"}).json()
+    assert len(series["rover.selected_satellite"]) == 120
+    base, rover = (
+        client.get(f"{api}/schedule", params=p).json() for p in ({}, {"receiver": "rover"})
+    )
+    assert base["counts"] != rover["counts"] or base["intervals"] != rover["intervals"]
+    linked = sum(1 for s in series["rover.selected_satellite"] if s)
+    assert sum(i["samples"] for i in rover["intervals"]) == linked
+    assert client.get(f"{api}/schedule", params={"receiver": "base"}).json() == base
+    windows = client.get(f"{api}/access", params={"receiver": "rover"}).json()
+    assert windows and windows != client.get(f"{api}/access").json()
+    lanes = client.get(f"{api}/timeline", params={"receiver": "rover"}).json()
+    assert len(lanes["intervals"]["satellite"]) == len(rover["intervals"])
+    refused = client.get(f"{api}/schedule", params={"receiver": "nobody"})
+    assert refused.status_code == 422 and "not a receiver" in refused.text
