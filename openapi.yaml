@@ -1646,6 +1646,26 @@ components:
           - $ref: '#/components/schemas/TransmitterPower'
           - type: 'null'
           description: candidates' satellites on their own power (arrays and batteries)
+        receivers:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/ReceiverSite'
+            type: array
+            maxItems: 8
+            minItems: 1
+          - type: 'null'
+          title: Receivers
+          description: 'several receivers instead of one site (each with its own masks; elevation_mask_deg
+            is the single site''s): the requirement must then hold for every one of them'
+        assignment:
+          type: string
+          enum:
+          - min_range
+          - max_total_power
+          - max_min_power
+          title: Assignment
+          description: 'with receivers: how satellites are assigned to them'
+          default: min_range
         requirement:
           $ref: '#/components/schemas/Requirement'
         k_min:

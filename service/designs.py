@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from service.callbacks import CallbackPublic
 from service.problems import ProblemError
-from service.spec import ForceModelSpec, LinkSpec, TransmitterPower, UtcDatetime
+from service.spec import ForceModelSpec, LinkSpec, ReceiverSite, TransmitterPower, UtcDatetime
 from service.status import LIVE, ScenarioStatus, SweepStatus
 from service.store import Store
 from service.sweeps import sweep_table_and_base
@@ -96,6 +96,17 @@ class DesignRequest(BaseModel):
     transmitter_power: TransmitterPower | None = Field(
         None, description="candidates' satellites on their own power (arrays and batteries)"
     )
+    receivers: list[ReceiverSite] | None = Field(
+        None,
+        min_length=1,
+        max_length=8,
+        description="several receivers instead of one site (each with its own masks; "
+        "elevation_mask_deg is the single site's): the requirement must then hold for every "
+        "one of them",
+    )
+    assignment: Literal["min_range", "max_total_power", "max_min_power"] = Field(
+        "min_range", description="with receivers: how satellites are assigned to them"
+    )
     requirement: Requirement = Field(default_factory=Requirement)
     k_min: int = Field(8, ge=1, le=1000)
     k_max: int = Field(40, ge=1, le=1000)
@@ -125,6 +136,12 @@ def design_bodies(req: DesignRequest) -> list[tuple[int, dict[str, Any]]]:
     power = {}
     if req.transmitter_power is not None:
         power = {"transmitter_power": req.transmitter_power.model_dump(mode="json")}
+    receivers = {}
+    if req.receivers is not None:
+        receivers = {
+            "receivers": [r.model_dump(mode="json", exclude_none=True) for r in req.receivers],
+            "selection": {"rule": req.assignment},
+        }
     out = []
     for k in range(req.k_min, req.k_max + 1):
         out.append(
@@ -148,6 +165,7 @@ def design_bodies(req: DesignRequest) -> list[tuple[int, dict[str, Any]]]:
                         },
                     },
                     "site": {"elevation_mask_deg": req.elevation_mask_deg},
+                    **receivers,
                     "force_model": req.force_model.model_dump(mode="json"),
                     "link": req.link.model_dump(mode="json"),
                     "panels": ["tracking", "fixed"],
@@ -158,7 +176,11 @@ def design_bodies(req: DesignRequest) -> list[tuple[int, dict[str, Any]]]:
 
 
 def meets(metrics: dict[str, Any], req: Requirement) -> bool:
-    """Whether one K's flattened summary metrics meet the requirement."""
+    """Whether one K's flattened summary metrics meet the requirement — for every receiver
+    when there are several (``receivers.<name>.…`` metrics), the scenario's own otherwise."""
+    names = {k.split(".")[1] for k in metrics if k.startswith("receivers.")}
+    if names:
+        return all(meets(_receiver_metrics(metrics, name), req) for name in names)
     if metrics.get("access_rate") is None or metrics["access_rate"] < req.access_rate - 1e-12:
         return False
     if req.min_best_elevation_deg is not None:
@@ -168,6 +190,12 @@ def meets(metrics: dict[str, Any], req: Requirement) -> bool:
     if req.min_mean_efficiency is not None:
         return metrics.get(f"{req.panel}.mean_efficiency", 0.0) >= req.min_mean_efficiency
     return True
+
+
+def _receiver_metrics(metrics: dict[str, Any], name: str) -> dict[str, Any]:
+    """One receiver's metrics, named as a single receiver's are."""
+    prefix = f"receivers.{name}."
+    return {k.removeprefix(prefix): v for k, v in metrics.items() if k.startswith(prefix)}
 
 
 def chosen_k(rows: list[tuple[int, str, dict[str, Any]]], req: Requirement) -> int | None:

@@ -215,6 +215,9 @@ def metrics_row(summary: SummaryPublic | None) -> dict[str, float | int | None]:
     }
     for name, receiver in (summary.receivers or {}).items():
         row[f"receivers.{name}.access_rate"] = receiver.access.access_rate
+        row[f"receivers.{name}.min_best_elevation_deg"] = receiver.access.min_best_elevation_deg
+        for panel, values in receiver.panels.items():
+            row[f"receivers.{name}.{panel}.mean_efficiency"] = values.mean_efficiency
     if summary.satellite_power is not None:
         row["satellite_power.access_lost"] = summary.satellite_power.access_lost
         row["satellite_power.min_soc"] = summary.satellite_power.min_soc

@@ -142,3 +142,28 @@ def test_a_design_under_real_constraints_carries_them_into_every_candidate(clien
     assert rows[10]["metrics"]["access_rate"] >= 0.6 and not rows[10]["meets"]
     assert rows[11]["metrics"]["tracking.mean_efficiency"] >= 0.2
     assert "satellite_power.access_lost" in rows[11]["metrics"]
+
+
+def test_with_several_receivers_the_requirement_holds_for_every_one():
+    from service.design_search import search_in_process
+    from service.designs import DesignRequest, chosen_k, meets
+
+    req = DesignRequest.model_validate(
+        {
+            **REQUEST,
+            "k_min": 6,
+            "k_max": 16,
+            "receivers": [
+                {"name": "base", "lat_deg": -90.0, "lon_deg": 0.0},
+                {"name": "rover", "lat_deg": -87.0, "lon_deg": 90.0, "elevation_mask_deg": 5.0},
+            ],
+            "assignment": "max_total_power",
+            "requirement": {"access_rate": 0.6},
+        }
+    )
+    rows = search_in_process(req, stop_at_first=False)
+    by_k = {k: m for k, _, m in rows}
+    # the base (the primary) has 0.6 from K = 9, the rover off the plane only from K = 14
+    assert by_k[9]["receivers.base.access_rate"] >= 0.6 and by_k[9]["access_rate"] >= 0.6
+    assert by_k[13]["receivers.rover.access_rate"] < 0.6 <= by_k[14]["receivers.rover.access_rate"]
+    assert chosen_k(rows, req.requirement) == 14 and not meets(by_k[13], req.requirement)
