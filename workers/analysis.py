@@ -276,21 +276,20 @@ def analyse_geometry(
     seen = seen or _seen(spec, eph)
     site, mask_rad, horizon, geo = seen.site, seen.mask_rad, seen.horizon, seen.geo
     score_of = _selection_score(spec, link_parameters(spec))
-    score = score_of(geo.range_km, geo.elevation_rad)
     bus = power_bus(spec)
     soc = lit = None
-    if assigned is not None:
+    if assigned is not None:  # one of several receivers: the joint assignment chose
         chosen = unlimited = assigned
-    elif bus is None:
+    else:
+        score = score_of(geo.range_km, geo.elevation_rad)
         chosen = unlimited = selection.select(
             score, geo.visible, spec.step_s, spec.selection.min_dwell_s
         )
-    else:
-        unlimited = selection.select(score, geo.visible, spec.step_s, spec.selection.min_dwell_s)
-        lit = sunlit(eph.r_km, eph.t_tdb_s)
-        chosen, soc = selection.select_powered(
-            score, geo.visible, spec.step_s, spec.selection.min_dwell_s, lit, bus
-        )
+        if bus is not None:
+            lit = sunlit(eph.r_km, eph.t_tdb_s)
+            chosen, soc = selection.select_powered(
+                score, geo.visible, spec.step_s, spec.selection.min_dwell_s, lit, bus
+            )
     beam = _beaming(geo, chosen)
     columns: dict[str, np.ndarray] = {
         series.SELECTED_SATELLITE: beam.chosen.astype(np.int32),
