@@ -693,6 +693,57 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/HTTPValidationError'
+  /v1/scenarios/{scenario_id}/manoeuvres:
+    get:
+      tags:
+      - exports
+      summary: Get Manoeuvres
+      description: 'The burns station keeping flew (``station_keeping.mode`` flown), in time order: time,
+
+        satellite, reason, Δv in MOON_ICRF and in radial/along-track/cross-track axes, magnitude;
+
+        with the total and each satellite''s sum. ``text/csv`` by ``Accept`` or ``format=csv``.'
+      operationId: get_manoeuvres_v1_scenarios__scenario_id__manoeuvres_get
+      parameters:
+      - name: scenario_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Scenario Id
+      - name: format
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - json
+            - csv
+            type: string
+          - type: 'null'
+          description: 'or Accept: text/csv'
+          title: Format
+        description: 'or Accept: text/csv'
+      responses:
+        '200':
+          description: JSON or CSV
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ManoeuvresPublic'
+            text/csv:
+              schema:
+                type: string
+        '404':
+          description: no such scenario, or its station keeping was not flown
+        '409':
+          description: scenario not finished
+        '422':
+          description: Validation Error
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HTTPValidationError'
   /v1/scenarios/{scenario_id}/ephemeris.bsp:
     get:
       tags:
@@ -2234,6 +2285,77 @@ components:
       additionalProperties: false
       type: object
       title: LinkSpec
+    ManoeuvrePublic:
+      properties:
+        time:
+          type: string
+          format: date-time
+          title: Time
+          description: UTC, on a sample
+        satellite:
+          type: integer
+          title: Satellite
+          description: 1-based
+        reason:
+          type: string
+          enum:
+          - phase
+          - altitude
+          title: Reason
+          description: 'phase: a rate change to bring it back to its slot (two burns half an orbit apart);
+            altitude: the orbit made circular again (apoapsis, then periapsis)'
+        dv_m_s:
+          items:
+            type: number
+          type: array
+          title: Dv M S
+          description: Δv in MOON_ICRF, m/s
+        dv_rtn_m_s:
+          items:
+            type: number
+          type: array
+          title: Dv Rtn M S
+          description: radial, along-track, cross-track, m/s
+        magnitude_m_s:
+          type: number
+          title: Magnitude M S
+      type: object
+      required:
+      - time
+      - satellite
+      - reason
+      - dv_m_s
+      - dv_rtn_m_s
+      - magnitude_m_s
+      title: ManoeuvrePublic
+      description: One impulsive burn flown by station keeping.
+    ManoeuvresPublic:
+      properties:
+        count:
+          type: integer
+          title: Count
+        total_delta_v_m_s:
+          type: number
+          title: Total Delta V M S
+        delta_v_m_s_by_satellite:
+          additionalProperties:
+            type: number
+          type: object
+          title: Delta V M S By Satellite
+          description: 1-based satellite → m/s
+        manoeuvres:
+          items:
+            $ref: '#/components/schemas/ManoeuvrePublic'
+          type: array
+          title: Manoeuvres
+      type: object
+      required:
+      - count
+      - total_delta_v_m_s
+      - delta_v_m_s_by_satellite
+      - manoeuvres
+      title: ManoeuvresPublic
+      description: The burns of a scenario with station keeping flown, in time order.
     NoticePublic:
       properties:
         type:
@@ -3083,12 +3205,23 @@ components:
       title: Srp
     StationKeepingPublic:
       properties:
+        mode:
+          type: string
+          enum:
+          - estimate
+          - flown
+          title: Mode
+          default: estimate
         phase_tolerance_deg:
           type: number
           title: Phase Tolerance Deg
         min_altitude_km:
           type: number
           title: Min Altitude Km
+        altitude_margin_km:
+          type: number
+          title: Altitude Margin Km
+          default: 10.0
         delta_v_m_s:
           items:
             anyOf:
@@ -3096,10 +3229,55 @@ components:
             - type: 'null'
           type: array
           title: Delta V M S
-          description: 'per satellite (null: impacted)'
+          description: 'per satellite: the first-order estimate (mode estimate) or the sum of the manoeuvres
+            flown (mode flown); null: impacted'
         max_delta_v_m_s:
           type: number
           title: Max Delta V M S
+        delta_v_m_s_per_year:
+          items:
+            anyOf:
+            - type: number
+            - type: 'null'
+          type: array
+          title: Delta V M S Per Year
+          description: 'per satellite: delta_v_m_s over the window in years'
+        delta_v_m_s_by_reason:
+          additionalProperties:
+            items:
+              anyOf:
+              - type: number
+              - type: 'null'
+            type: array
+          type: object
+          title: Delta V M S By Reason
+          description: the phase and altitude parts of delta_v_m_s
+        manoeuvres:
+          anyOf:
+          - type: integer
+          - type: 'null'
+          title: Manoeuvres
+          description: burns flown (mode flown)
+        unmanoeuvred:
+          anyOf:
+          - $ref: '#/components/schemas/UnmanoeuvredPublic'
+          - type: 'null'
+        flown_to_estimate:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Flown To Estimate
+          description: 'mode flown: total Δv flown over the first-order estimate''s total for the same
+            satellites unmanoeuvred, over the satellites that fly the whole window either way (null when
+            that estimate is 0)'
+        flown_to_estimate_by_reason:
+          additionalProperties:
+            anyOf:
+            - type: number
+            - type: 'null'
+          type: object
+          title: Flown To Estimate By Reason
+          description: the same ratio for the phase and altitude parts
       type: object
       required:
       - phase_tolerance_deg
@@ -3109,6 +3287,16 @@ components:
       title: StationKeepingPublic
     StationKeepingSpec:
       properties:
+        mode:
+          type: string
+          enum:
+          - estimate
+          - flown
+          title: Mode
+          description: 'estimate: the first-order Δv over the unmanoeuvred window; flown: impulsive manoeuvres
+            in the propagation, listed at /manoeuvres, with the access and first-order Δv of the same
+            satellites unmanoeuvred beside them'
+          default: estimate
         phase_tolerance_deg:
           type: number
           maximum: 180.0
@@ -3121,15 +3309,24 @@ components:
           minimum: 0.0
           title: Min Altitude Km
           default: 30.0
+        altitude_margin_km:
+          type: number
+          maximum: 1000.0
+          exclusiveMinimum: 0.0
+          title: Altitude Margin Km
+          description: 'flown: a periapsis under min_altitude_km is raised this far above it'
+          default: 10.0
       additionalProperties: false
       type: object
       title: StationKeepingSpec
-      description: 'What a station-keeping estimate must hold: the phase within ±phase_tolerance_deg of
-        the
+      description: 'What station keeping must hold: each satellite''s phase within ±phase_tolerance_deg
+        of
 
-        nominal slot and the altitude above min_altitude_km (the first-order Δv estimate of
+        its slot in its plane and its altitude above min_altitude_km. ``estimate``: the
 
-        docs/metrics.md, summary ``station_keeping``).'
+        first-order Δv that would hold them over the window (summary ``station_keeping``);
+
+        ``flown``: the manoeuvres are flown in the propagation (docs/station-keeping.md).'
     StudyConstellation:
       properties:
         frame:
@@ -3488,6 +3685,54 @@ components:
         battery charged by the solar array in sunlight (conical shadows of the Moon and the Earth);
 
         a satellite beams only while the battery can carry the laser above its floor.'
+    UnmanoeuvredPublic:
+      properties:
+        access_rate:
+          type: number
+          title: Access Rate
+        delta_v_m_s:
+          items:
+            anyOf:
+            - type: number
+            - type: 'null'
+          type: array
+          title: Delta V M S
+          description: 'per satellite: the first-order estimate of what holding them would cost (null:
+            impacted)'
+        total_delta_v_m_s:
+          type: number
+          title: Total Delta V M S
+        delta_v_m_s_by_reason:
+          additionalProperties:
+            items:
+              anyOf:
+              - type: number
+              - type: 'null'
+            type: array
+          type: object
+          title: Delta V M S By Reason
+          description: the estimate's phase and altitude parts
+        min_altitude_km:
+          type: number
+          title: Min Altitude Km
+        max_slot_deviation_deg:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Max Slot Deviation Deg
+        impacted_satellites:
+          items:
+            type: integer
+          type: array
+          title: Impacted Satellites
+      type: object
+      required:
+      - access_rate
+      - delta_v_m_s
+      - total_delta_v_m_s
+      - min_altitude_km
+      title: UnmanoeuvredPublic
+      description: The same satellites propagated without manoeuvres (station_keeping.mode flown).
     ValidationError:
       properties:
         loc:

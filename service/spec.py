@@ -288,12 +288,25 @@ class SelectionSpec(_Model):
 
 
 class StationKeepingSpec(_Model):
-    """What a station-keeping estimate must hold: the phase within ±phase_tolerance_deg of the
-    nominal slot and the altitude above min_altitude_km (the first-order Δv estimate of
-    docs/metrics.md, summary ``station_keeping``)."""
+    """What station keeping must hold: each satellite's phase within ±phase_tolerance_deg of
+    its slot in its plane and its altitude above min_altitude_km. ``estimate``: the
+    first-order Δv that would hold them over the window (summary ``station_keeping``);
+    ``flown``: the manoeuvres are flown in the propagation (docs/station-keeping.md)."""
 
+    mode: Literal["estimate", "flown"] = Field(
+        "estimate",
+        description="estimate: the first-order Δv over the unmanoeuvred window; flown: "
+        "impulsive manoeuvres in the propagation, listed at /manoeuvres, with the access and "
+        "first-order Δv of the same satellites unmanoeuvred beside them",
+    )
     phase_tolerance_deg: float = Field(5.0, gt=0.0, le=180.0)
     min_altitude_km: float = Field(30.0, ge=0.0, le=5000.0)
+    altitude_margin_km: float = Field(
+        10.0,
+        gt=0.0,
+        le=1000.0,
+        description="flown: a periapsis under min_altitude_km is raised this far above it",
+    )
 
 
 class BatterySpec(_Model):
@@ -378,10 +391,22 @@ class ScenarioSpec(_Model):
                     "receivers: satellites on their own power serve one receiver for now "
                     "(leave out satellites.transmitter_power or use one receiver)"
                 )
+        if self.station_keeping.mode == "flown" and self.satellites.oem is not None:
+            raise ValueError(
+                "station_keeping.mode flown needs satellites the service propagates "
+                "(elements or a constellation), not uploaded OEM trajectories"
+            )
         end = self.epoch.timestamp() + (self.samples - 1) * self.step_s
         if end > EPHEMERIS_LAST.timestamp():
             raise ValueError("the window must end before 2149-12-31 (DE440 coverage)")
         return self
+
+    @property
+    def work(self) -> int:
+        """Satellites × samples propagated: twice with station keeping flown (the satellites
+        with their manoeuvres and without)."""
+        flown = self.station_keeping.mode == "flown"
+        return self.satellite_count * int(self.samples or 0) * (2 if flown else 1)
 
     @property
     def satellite_count(self) -> int:

@@ -92,14 +92,14 @@ def check_uploads(spec: ScenarioSpec) -> None:
 
 
 def check_limits(spec: ScenarioSpec, settings: Settings) -> None:
-    work = spec.satellite_count * int(spec.samples)
-    if work > settings.max_satellite_samples:
+    if spec.work > settings.max_satellite_samples:
+        twice = " × 2 (flown and unmanoeuvred)" if spec.station_keeping.mode == "flown" else ""
         raise ProblemError(
             422,
             "Scenario too large",
-            f"satellites × samples = {spec.satellite_count} × {spec.samples} = "
-            f"{work} exceeds this server's limit of "
-            f"{settings.max_satellite_samples}",
+            f"satellites × samples = {spec.satellite_count} × {spec.samples}{twice} = "
+            f"{spec.work} exceeds this server's limit of "
+            f"{settings.max_satellite_samples} (LUNARBEAM_MAX_SATELLITE_SAMPLES)",
         )
     degree = spec.force_model.gravity.degree
     if degree > settings.max_gravity_degree:
@@ -142,7 +142,7 @@ def new_scenario(spec: ScenarioSpec, callback_url: str | None = None) -> NewScen
         satellite_keys=propagation_keys(spec),
         software_version=SOFTWARE_VERSION,
         data_manifest=data_manifest(),
-        satellite_samples=spec.satellite_count * int(spec.samples),
+        satellite_samples=spec.work,
     )
 
 

@@ -21,6 +21,7 @@ __all__ = [
     "PanelPublic",
     "StationKeepingPublic",
     "SummaryPublic",
+    "UnmanoeuvredPublic",
 ]
 
 
@@ -84,11 +85,50 @@ class FleetPublic(BaseModel):
     )
 
 
+class UnmanoeuvredPublic(BaseModel):
+    """The same satellites propagated without manoeuvres (station_keeping.mode flown)."""
+
+    access_rate: float
+    delta_v_m_s: list[float | None] = Field(
+        description="per satellite: the first-order estimate of what holding them would cost "
+        "(null: impacted)"
+    )
+    total_delta_v_m_s: float
+    delta_v_m_s_by_reason: dict[str, list[float | None]] = Field(
+        default_factory=dict, description="the estimate's phase and altitude parts"
+    )
+    min_altitude_km: float
+    max_slot_deviation_deg: float | None = None
+    impacted_satellites: list[int] = Field(default_factory=list)
+
+
 class StationKeepingPublic(BaseModel):
+    mode: Literal["estimate", "flown"] = "estimate"
     phase_tolerance_deg: float
     min_altitude_km: float
-    delta_v_m_s: list[float | None] = Field(description="per satellite (null: impacted)")
+    altitude_margin_km: float = 10.0
+    delta_v_m_s: list[float | None] = Field(
+        description="per satellite: the first-order estimate (mode estimate) or the sum of "
+        "the manoeuvres flown (mode flown); null: impacted"
+    )
     max_delta_v_m_s: float
+    delta_v_m_s_per_year: list[float | None] = Field(
+        default_factory=list, description="per satellite: delta_v_m_s over the window in years"
+    )
+    delta_v_m_s_by_reason: dict[str, list[float | None]] = Field(
+        default_factory=dict, description="the phase and altitude parts of delta_v_m_s"
+    )
+    manoeuvres: int | None = Field(None, description="burns flown (mode flown)")
+    unmanoeuvred: UnmanoeuvredPublic | None = None
+    flown_to_estimate: float | None = Field(
+        None,
+        description="mode flown: total Δv flown over the first-order estimate's total for "
+        "the same satellites unmanoeuvred, over the satellites that fly the whole window "
+        "either way (null when that estimate is 0)",
+    )
+    flown_to_estimate_by_reason: dict[str, float | None] = Field(
+        default_factory=dict, description="the same ratio for the phase and altitude parts"
+    )
 
 
 class FormationPublic(BaseModel):

@@ -51,6 +51,7 @@ from workers.mission.formation import (
     phase_deviation_deg,
     slot_deviation_deg,
 )
+from workers.mission.manoeuvres import ALTITUDE, PHASE, REASONS
 from workers.mission.rows import building_rows
 from workers.mission.satellite_power import sunlit
 from workers.mission.schedule import schedule
@@ -79,6 +80,7 @@ class AnalysisResult:
     series: dict[str, np.ndarray]
     windows: list[dict[str, Any]] = field(default_factory=list)
     schedule: dict[str, Any] = field(default_factory=dict)
+    manoeuvres: list[dict[str, Any]] | None = None  # station keeping flown (keeping_report)
 
 
 @dataclass(frozen=True)
@@ -487,26 +489,7 @@ def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, dic
         by_plane = {str(p + 1): v for p, v in per_plane.items()}
         slot, slot_per_plane = slot_deviation_deg(u, els.plane[flying])
         slot_by_plane = {str(p + 1): v for p, v in slot_per_plane.items()}
-    sk = spec.station_keeping
-    t = eph.t_tdb_s - eph.t_tdb_s[0]
-    dv = np.full(els.count, np.nan)
-    if flying.any():
-        dv[flying] = station_keeping.delta_v_m_s(
-            max(float(t[-1]), 1.0),
-            mean_rate_of_u_rad_s(t, u),
-            radius[flying],
-            els.plane[flying],
-            field_gm_km3_s2(spec),
-            sk.phase_tolerance_deg,
-            sk.min_altitude_km,
-        )
-    known = dv[flying]
-    keeping = StationKeepingPublic(
-        phase_tolerance_deg=sk.phase_tolerance_deg,
-        min_altitude_km=sk.min_altitude_km,
-        delta_v_m_s=[None if np.isnan(x) else float(x) for x in dv],
-        max_delta_v_m_s=float(known.max()) if known.size else 0.0,
-    )
+    keeping = _station_keeping(spec, eph, u, radius[flying])
     formation = FormationPublic(
         station_keeping=keeping,
         max_phase_deviation_deg=float(deviation.max()),
@@ -517,6 +500,53 @@ def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, dic
         max_altitude_km=float(altitude.max()),
     )
     return formation, {series.PHASE_DEVIATION_DEG: deviation, series.SLOT_DEVIATION_DEG: slot}
+
+
+def _station_keeping(
+    spec: ScenarioSpec, eph: Ephemeris, u: np.ndarray, radius: np.ndarray
+) -> StationKeepingPublic:
+    """Per satellite, the Δv flown (the ephemeris's burns) or else the first-order estimate
+    from the flying satellites' arguments of latitude ``u`` and radii (K', N), in all and per
+    reason (``phase``, ``altitude``); null for the impacted."""
+    els, sk = element_set(spec), spec.station_keeping
+    flying = eph.impact_index < 0
+    t = eph.t_tdb_s - eph.t_tdb_s[0]
+    parts = {reason: np.full(els.count, np.nan) for reason in REASONS}
+    for values in parts.values():
+        values[flying] = 0.0
+    if eph.burns is not None:  # flown: what the manoeuvres cost
+        for burn in eph.burns:
+            parts[burn.reason][burn.satellite] += 1000.0 * math.hypot(*burn.dv_km_s)
+    elif flying.any():
+        estimate = station_keeping.delta_v_m_s(
+            max(float(t[-1]), 1.0),
+            mean_rate_of_u_rad_s(t, u),
+            radius,
+            els.plane[flying],
+            field_gm_km3_s2(spec),
+            sk.phase_tolerance_deg,
+            sk.min_altitude_km,
+        )
+        for reason, values in zip(REASONS, estimate, strict=True):
+            parts[reason][flying] = values
+    dv = parts[PHASE] + parts[ALTITUDE]
+    years = max(float(t[-1]), 1.0) / (365.25 * 86400.0)
+    return StationKeepingPublic(
+        mode=sk.mode,
+        phase_tolerance_deg=sk.phase_tolerance_deg,
+        min_altitude_km=sk.min_altitude_km,
+        altitude_margin_km=sk.altitude_margin_km,
+        delta_v_m_s=_nullable(dv),
+        max_delta_v_m_s=float(dv[flying].max()) if flying.any() else 0.0,
+        delta_v_m_s_per_year=_nullable(dv / years),
+        delta_v_m_s_by_reason={r: _nullable(v) for r, v in parts.items()},
+        manoeuvres=None if eph.burns is None else len(eph.burns),
+    )
+
+
+def _nullable(values: np.ndarray) -> list[float | None]:
+    """A JSON list: NaN (an impacted satellite) as null."""
+    return [None if np.isnan(x) else float(x) for x in values]
 
 
 def _windows(

@@ -17,9 +17,11 @@ import numpy as np
 from service.spec import ScenarioSpec
 from workers.analysis import AnalysisResult, analyse
 from workers.astro.constants import R_MOON_MEAN_KM
-from workers.astro.propagation import Ephemeris, propagate
-from workers.records import SatelliteRecord, ephemeris_from_rows, records_of
-from workers.satellites import element_set, propagation_keys
+from workers.astro.propagation import Controller, Ephemeris, propagate
+from workers.keeping_report import report_flown, unmanoeuvred_summary
+from workers.mission.manoeuvres import StationKeeper
+from workers.records import SatelliteRecord, ephemeris_from_rows, records_of, rows_of
+from workers.satellites import element_set, propagation_keys, unmanoeuvred
 from workers.spec_adapters import (
     field_gm_km3_s2,
     force_model_of,
@@ -106,34 +108,65 @@ def _ephemeris_of(
 ) -> Ephemeris:
     if spec.satellites.oem is not None:
         return oem_batch(spec, indices, progress)
-    if spec.satellites.initialisation != "osculating":
-        from workers.initialisation import mean_elements_states, mean_rate_states
+    if spec.station_keeping.mode == "flown":
+        return _flown(spec, indices, threads, progress)
+    return _propagated(spec, indices, threads, progress)
 
-        tune = {"mean_rate": mean_rate_states, "mean_elements": mean_elements_states}
-        tuned = tune[spec.satellites.initialisation](
-            element_set(spec),
-            indices,
-            grid_of(spec),
-            force_model_of(spec),
-            field_gm_km3_s2(spec),
-            integrator_of(spec, threads),
-        )
-        eph = propagate(
-            tuned.states,
-            grid_of(spec),
-            force_model_of(spec),
-            settings=integrator_of(spec, threads),
+
+def _propagated(
+    spec: ScenarioSpec,
+    indices: list[int],
+    threads: int,
+    progress: ProgressCallback | None,
+    controller: Controller | None = None,
+) -> Ephemeris:
+    """The satellites at ``indices`` from their (tuned) initial states, flying the burns of
+    ``controller`` if one is given."""
+    grid, model, settings = grid_of(spec), force_model_of(spec), integrator_of(spec, threads)
+    if spec.satellites.initialisation == "osculating":
+        return propagate(
+            satellite_states(spec)[indices],
+            grid,
+            model,
+            settings=settings,
             progress=progress,
+            controller=controller,
         )
-        return replace(eph, adjustment_m=tuned.adjustment_m, **tuned.residual)
-    states = satellite_states(spec)[indices]
-    return propagate(
-        states,
-        grid_of(spec),
-        force_model_of(spec),
-        settings=integrator_of(spec, threads),
-        progress=progress,
+    from workers.initialisation import mean_elements_states, mean_rate_states
+
+    tune = {"mean_rate": mean_rate_states, "mean_elements": mean_elements_states}
+    tuned = tune[spec.satellites.initialisation](
+        element_set(spec), indices, grid, model, field_gm_km3_s2(spec), settings
     )
+    eph = propagate(
+        tuned.states, grid, model, settings=settings, progress=progress, controller=controller
+    )
+    return replace(eph, adjustment_m=tuned.adjustment_m, **tuned.residual)
+
+
+def _flown(
+    spec: ScenarioSpec, indices: list[int], threads: int, progress: ProgressCallback | None
+) -> Ephemeris:
+    """The satellites at ``indices`` with station keeping flown: the controller judges a
+    phase against the whole plane, so every satellite of their planes flies together and
+    the ones asked for are returned (their burns renumbered in the order of ``indices``)."""
+    els = element_set(spec)
+    planes = np.unique(els.plane[indices])
+    together = [int(i) for i in np.flatnonzero(np.isin(els.plane, planes))]
+    gm = field_gm_km3_s2(spec)
+    sk = spec.station_keeping
+    keeper = StationKeeper(
+        els.plane[together],
+        spec.step_s,
+        int(spec.samples),
+        2.0 * np.pi * float(np.sqrt(np.mean(els.a_km[together]) ** 3 / gm)),
+        gm,
+        sk.phase_tolerance_deg,
+        sk.min_altitude_km,
+        sk.altitude_margin_km,
+    )
+    eph = _propagated(spec, together, threads, progress, keeper)
+    return rows_of(eph, [together.index(i) for i in indices])
 
 
 def run_scenario(
@@ -141,18 +174,42 @@ def run_scenario(
     progress: ProgressCallback | None = None,
     cache: dict[str, SatelliteRecord] | None = None,
 ) -> tuple[Ephemeris, AnalysisResult]:
-    """The whole pipeline in-process: propagate every satellite, then analyse.
+    """The whole pipeline in-process: propagate every satellite, then analyse. With station
+    keeping flown the satellites are propagated without manoeuvres first, and what they do
+    then is reported beside the flown analysis (``workers.keeping_report``).
 
     ``cache`` (propagation key → :class:`SatelliteRecord`) lets several runs share
     satellites, as the service's ephemeris cache does.
     """
+    reference = None
+    if spec.station_keeping.mode == "flown":
+        plain = unmanoeuvred(spec)
+        half = None if progress is None else (lambda f: progress(0.5 * f))
+        reference = unmanoeuvred_summary(plain, _ephemeris(plain, half, cache))
+        progress = None if progress is None else (lambda f: progress(0.5 + 0.5 * f))
+    full = _ephemeris(spec, progress, cache)
+    result = analyse(spec, full)
+    if reference is not None:
+        report_flown(result, spec, full, reference)
+    return full, result
+
+
+def _ephemeris(
+    spec: ScenarioSpec,
+    progress: ProgressCallback | None,
+    cache: dict[str, SatelliteRecord] | None,
+) -> Ephemeris:
+    """Every satellite of ``spec``, each distinct one propagated once (and not again if in
+    ``cache``)."""
     keys = propagation_keys(spec)
-    cache = {} if cache is None else cache
+    if cache is None:
+        distinct = sorted({keys.index(k) for k in keys})
+        eph = propagate_batch(spec, distinct, progress=progress)
+        return rows_of(eph, [distinct.index(keys.index(k)) for k in keys])
     todo = sorted({keys.index(k) for k in keys if k not in cache})
     if todo:
         for i, record in zip(
             todo, records_of(propagate_batch(spec, todo, progress=progress)), strict=True
         ):
             cache[keys[i]] = record
-    full = ephemeris_from_rows(grid_of(spec).t_tdb_s, [cache[k] for k in keys])
-    return full, analyse(spec, full)
+    return ephemeris_from_rows(grid_of(spec).t_tdb_s, [cache[k] for k in keys])

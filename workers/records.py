@@ -8,14 +8,14 @@ records are joined into one ephemeris for the analysis.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
 
-from workers.astro.propagation import Ephemeris
+from workers.astro.propagation import Burn, Ephemeris
 
-__all__ = ["TUNING_FIELDS", "SatelliteRecord", "ephemeris_from_rows", "records_of"]
+__all__ = ["TUNING_FIELDS", "SatelliteRecord", "ephemeris_from_rows", "records_of", "rows_of"]
 
 # What a tuned deployment reports per satellite (``Ephemeris`` fields, record ``meta`` keys).
 TUNING_FIELDS = ("adjustment_m", "rate_mismatch_rad_s", "mean_a_residual_m")
@@ -37,30 +37,84 @@ class _RecordLike(Protocol):
     meta: dict[str, Any] | None
 
 
-def records_of(eph: Ephemeris) -> list[SatelliteRecord]:
-    tuned = {f: getattr(eph, f) for f in TUNING_FIELDS if getattr(eph, f) is not None}
-    return [
-        SatelliteRecord(
-            np.hstack([eph.r_km[j], eph.v_km_s[j]]),
-            int(eph.impact_index[j]),
-            {f: float(values[j]) for f, values in tuned.items()} or None,
+def rows_of(eph: Ephemeris, rows: Sequence[int]) -> Ephemeris:
+    """The satellites at ``rows`` of ``eph`` (in that order), with their tuning and burns
+    (renumbered); ``eph`` itself when that is all of them in order."""
+    rows = list(rows)
+    if rows == list(range(eph.r_km.shape[0])):
+        return eph
+    tuned = {f: getattr(eph, f)[rows] for f in TUNING_FIELDS if getattr(eph, f) is not None}
+    burns = None
+    if eph.burns is not None:
+        burns = tuple(
+            sorted(
+                (
+                    replace(b, satellite=j)
+                    for j, k in enumerate(rows)
+                    for b in eph.burns
+                    if b.satellite == k
+                ),
+                key=lambda b: (b.sample, b.satellite),
+            )
         )
-        for j in range(eph.r_km.shape[0])
-    ]
+    return Ephemeris(
+        eph.t_tdb_s,
+        eph.r_km[rows],
+        eph.v_km_s[rows],
+        eph.impact_index[rows],
+        burns=burns,
+        **tuned,
+    )
+
+
+def records_of(eph: Ephemeris) -> list[SatelliteRecord]:
+    """One record per satellite; its burns (if it flew any) in ``meta["burns"]`` as
+    [sample, Δvx, Δvy, Δvz (km/s), reason]."""
+    tuned = {f: getattr(eph, f) for f in TUNING_FIELDS if getattr(eph, f) is not None}
+    records = []
+    for j in range(eph.r_km.shape[0]):
+        meta: dict[str, Any] = {f: float(values[j]) for f, values in tuned.items()}
+        if eph.burns is not None:
+            meta["burns"] = [
+                [b.sample, *b.dv_km_s, b.reason] for b in eph.burns if b.satellite == j
+            ]
+        records.append(
+            SatelliteRecord(
+                np.hstack([eph.r_km[j], eph.v_km_s[j]]), int(eph.impact_index[j]), meta or None
+            )
+        )
+    return records
 
 
 def ephemeris_from_rows(t_tdb_s: np.ndarray, rows: Sequence[_RecordLike]) -> Ephemeris:
     """One Ephemeris from per-satellite records (anything with states, impact_index, meta);
-    a tuning field is kept when every record has it."""
-    states = np.stack([r.states for r in rows])
+    a tuning field is kept when every record has it, the burns when every record has its
+    list."""
+    n = rows[0].states.shape[0]
+    r_km, v_km_s = np.empty((len(rows), n, 3)), np.empty((len(rows), n, 3))
+    for j, row in enumerate(rows):  # no (K, N, 6) stack: the analysis wants contiguous r, v
+        r_km[j], v_km_s[j] = row.states[:, :3], row.states[:, 3:]
     metas = [r.meta or {} for r in rows]
     tuned = {
         f: np.array([m[f] for m in metas]) for f in TUNING_FIELDS if all(f in m for m in metas)
     }
+    burns = None
+    if all("burns" in m for m in metas):
+        burns = tuple(
+            sorted(
+                (
+                    Burn(int(b[0]), j, (float(b[1]), float(b[2]), float(b[3])), str(b[4]))
+                    for j, m in enumerate(metas)
+                    for b in m["burns"]
+                ),
+                key=lambda b: (b.sample, b.satellite),
+            )
+        )
     return Ephemeris(
         t_tdb_s,
-        states[:, :, :3],
-        states[:, :, 3:],
+        r_km,
+        v_km_s,
         np.array([r.impact_index for r in rows], dtype=np.int64),
+        burns=burns,
         **tuned,
     )

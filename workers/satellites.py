@@ -16,7 +16,13 @@ from workers.astro.data import data_manifest
 from workers.astro.steps import step_for
 from workers.mission.constellation import ElementSet, study_layout, walker
 
-__all__ = ["SOFTWARE_VERSION", "element_set", "propagation_keys"]
+__all__ = [
+    "SOFTWARE_VERSION",
+    "element_set",
+    "flight_groups",
+    "propagation_keys",
+    "unmanoeuvred",
+]
 
 SOFTWARE_VERSION = version("lunarbeam")  # from the package metadata (pyproject.toml)
 
@@ -90,12 +96,45 @@ def _oem_keys(spec: ScenarioSpec) -> list[str]:
     return keys
 
 
+def unmanoeuvred(spec: ScenarioSpec) -> ScenarioSpec:
+    """``spec`` with station keeping estimated rather than flown: its satellites as they fly
+    without manoeuvres."""
+    keeping = spec.station_keeping.model_copy(update={"mode": "estimate"})
+    return spec.model_copy(update={"station_keeping": keeping})
+
+
+def flight_groups(spec: ScenarioSpec) -> list[int] | None:
+    """Per satellite, the group it must be propagated with: its plane when station keeping is
+    flown (the controller judges phases against the plane), else None (each on its own)."""
+    if spec.station_keeping.mode != "flown":
+        return None
+    return [int(p) for p in element_set(spec).plane]
+
+
 def propagation_keys(spec: ScenarioSpec) -> list[str]:
     """SHA-256 of everything that determines each satellite's ephemeris: its elements and
     frame, the epoch and grid, the force model and integrator, the software and data (for
-    uploaded OEM satellites: their records and the grid)."""
+    uploaded OEM satellites: their records and the grid). With station keeping flown a
+    satellite's manoeuvres depend on its plane too: its key hashes its own unmanoeuvred key,
+    the station-keeping settings and its plane's unmanoeuvred keys."""
     if spec.satellites.oem is not None:
         return _oem_keys(spec)
+    if spec.station_keeping.mode == "flown":
+        plain = _element_keys(spec)
+        plane = element_set(spec).plane
+        keeping = json.dumps(spec.station_keeping.model_dump(mode="json"), sort_keys=True)
+        return [
+            hashlib.sha256(
+                "\n".join(
+                    [key, keeping, *(plain[j] for j in np.flatnonzero(plane == plane[i]))]
+                ).encode()
+            ).hexdigest()
+            for i, key in enumerate(plain)
+        ]
+    return _element_keys(spec)
+
+
+def _element_keys(spec: ScenarioSpec) -> list[str]:
     els = element_set(spec)
     integrator = spec.force_model.integrator
     # The step actually taken, not the bound asked for: the same states get the same key.

@@ -38,11 +38,13 @@ from service.gravity_fields import ensure_registered
 from service.settings import Settings, get_settings
 from service.spec import ScenarioSpec
 from service.store import Store, StoredEphemeris
+from service.summary import UnmanoeuvredPublic
 from workers.analysis import Geometry, analyse, analyse_geometry, geometry_key
 from workers.astro.propagation import Ephemeris, PropagationCancelled
-from workers.pipeline import propagate_batch
+from workers.keeping_report import report_flown, unmanoeuvred_summary
+from workers.pipeline import ProgressCallback, propagate_batch
 from workers.records import ephemeris_from_rows, records_of
-from workers.satellites import SOFTWARE_VERSION
+from workers.satellites import SOFTWARE_VERSION, propagation_keys, unmanoeuvred
 from workers.spec_adapters import grid_of
 from workers.task_protocol import EVENT_TOPIC, cancel_event_name
 
@@ -175,25 +177,50 @@ def propagate_task(
         _with_database(settings, lambda: ensure_registered(store, scenario))
         if settings.test_poison_scenario and scenario.name == settings.test_poison_scenario:
             os._exit(3)  # test hook: a batch that kills its worker every time
-        cached = _with_database(settings, lambda: store.results.cached_keys(satellite_keys))
-        todo = [(i, k) for i, k in zip(indices, satellite_keys, strict=True) if k not in cached]
-        if todo:
-            eph = propagate_batch(
-                scenario,
-                [i for i, _ in todo],
-                threads=settings.worker_threads,
-                progress=_Reporter(key, settings, cancel_event_name(key)),
-            )
-            entries = {
-                k: StoredEphemeris(r.states, r.impact_index, r.meta)
-                for (_, k), r in zip(todo, records_of(eph), strict=True)
-            }
-            _with_database(settings, lambda: store.results.put_ephemerides(entries))
-            _remember(entries)
-            _with_database(settings, lambda: store.results.evict(store.scenarios.active_keys()))
-        return {"status": "ok", "propagated": len(todo), "cached": len(indices) - len(todo)}
+        reporter = _Reporter(key, settings, cancel_event_name(key))
+        flown = int(scenario.station_keeping.mode == "flown")
+        if flown:  # the same satellites unmanoeuvred first, to set the flown ones against
+            plain = unmanoeuvred(scenario)
+            keys = propagation_keys(plain)
+            plain_keys = [keys[i] for i in indices]
+            _propagate_missing(plain, indices, plain_keys, settings, store, _part(reporter, 0, 2))
+        done = _propagate_missing(
+            scenario, indices, satellite_keys, settings, store, _part(reporter, flown, 1 + flown)
+        )
+        return {"status": "ok", "propagated": done, "cached": len(indices) - done}
 
     return _guarded(key, version, body)
+
+
+def _part(progress: ProgressCallback, j: int, parts: int) -> ProgressCallback:
+    """Progress of the ``j``-th of ``parts`` equal parts of a task."""
+    return lambda fraction: progress((j + fraction) / parts)
+
+
+def _propagate_missing(
+    scenario: ScenarioSpec,
+    indices: list[int],
+    satellite_keys: list[str],
+    settings: Settings,
+    store: Store,
+    progress: ProgressCallback,
+) -> int:
+    """Propagate and store those satellites at ``indices`` (cache keys ``satellite_keys``)
+    not stored yet; returns how many."""
+    cached = _with_database(settings, lambda: store.results.cached_keys(satellite_keys))
+    todo = [(i, k) for i, k in zip(indices, satellite_keys, strict=True) if k not in cached]
+    if todo:
+        eph = propagate_batch(
+            scenario, [i for i, _ in todo], threads=settings.worker_threads, progress=progress
+        )
+        entries = {
+            k: StoredEphemeris(r.states, r.impact_index, r.meta)
+            for (_, k), r in zip(todo, records_of(eph), strict=True)
+        }
+        _with_database(settings, lambda: store.results.put_ephemerides(entries))
+        _remember(entries)
+        _with_database(settings, lambda: store.results.evict(store.scenarios.active_keys()))
+    return len(todo)
 
 
 _LAST_EPHEMERIS: dict[tuple[str, ...], Ephemeris] = {}
@@ -213,10 +240,12 @@ def _remember(entries: dict[str, StoredEphemeris]) -> None:
         total -= dropped.states.nbytes
 
 
-def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Ephemeris:
+def _ephemeris_for(
+    store: Store, keys: list[str], t_tdb_s: np.ndarray, keep: bool = True
+) -> Ephemeris:
     """The scenario's ephemerides as one array: those this worker just propagated from memory,
-    the others from the database. The last set is kept too, since the points of a sweep (and
-    reruns with another link) analyse the same satellites."""
+    the others from the database. The last set is kept too (unless not ``keep``), since the
+    points of a sweep (and reruns with another link) analyse the same satellites."""
     wanted = tuple(keys)
     last = _LAST_EPHEMERIS.get(wanted)  # one lookup: another task thread may clear it
     if last is not None:
@@ -228,9 +257,28 @@ def _ephemeris_for(store: Store, keys: list[str], t_tdb_s: np.ndarray) -> Epheme
     if missing:
         raise RuntimeError(f"{len(missing)} ephemerides missing from the cache (evicted?)")
     eph = ephemeris_from_rows(t_tdb_s, [stored[k] for k in keys])
-    _LAST_EPHEMERIS.clear()
-    _LAST_EPHEMERIS[wanted] = eph
+    if keep:
+        _LAST_EPHEMERIS.clear()
+        _LAST_EPHEMERIS[wanted] = eph
     return eph
+
+
+def _unmanoeuvred_reference(
+    scenario: ScenarioSpec, settings: Settings, store: Store
+) -> UnmanoeuvredPublic:
+    """What the scenario's satellites do without manoeuvres (its batches stored them;
+    propagated here if they were evicted since), for a flown scenario's report."""
+    plain = unmanoeuvred(scenario)
+    keys = propagation_keys(plain)
+    distinct = sorted({keys.index(k) for k in keys})
+    _propagate_missing(plain, distinct, [keys[i] for i in distinct], settings, store, _ignore)
+    t_tdb_s = grid_of(plain).t_tdb_s
+    eph = _with_database(settings, lambda: _ephemeris_for(store, keys, t_tdb_s, keep=False))
+    return unmanoeuvred_summary(plain, eph)
+
+
+def _ignore(fraction: float) -> None:
+    """No progress to report."""
 
 
 def _geometry_for(scenario: ScenarioSpec, keys: list[str], eph: Ephemeris) -> Geometry:
@@ -262,17 +310,27 @@ def analyse_task(
     def body(settings: Settings, store: Store) -> Outcome:
         scenario = ScenarioSpec.model_validate(spec)
         _with_database(settings, lambda: ensure_registered(store, scenario))
+        reference = None
+        if scenario.station_keeping.mode == "flown":  # first, so its states are freed after
+            reference = _unmanoeuvred_reference(scenario, settings, store)
         eph = _with_database(
             settings, lambda: _ephemeris_for(store, satellite_keys, grid_of(scenario).t_tdb_s)
         )
         _emit(key, "progress", fraction=0.3)
         shared = None if scenario.receivers else _geometry_for(scenario, satellite_keys, eph)
         result = analyse(scenario, eph, shared)
+        if reference is not None:
+            report_flown(result, scenario, eph, reference)
         _emit(key, "progress", fraction=0.8)
         wrote = _with_database(
             settings,
             lambda: store.results.put_results(
-                scenario_id, result.summary, result.series, result.windows, result.schedule
+                scenario_id,
+                result.summary,
+                result.series,
+                result.windows,
+                result.schedule,
+                result.manoeuvres,
             ),
         )
         log.info("analysed", extra={"scenario_id": scenario_id, "stored": wrote})

@@ -15,6 +15,8 @@ from service.summary import SummaryPublic
 __all__ = [
     "AccessWindowPublic",
     "EphemerisPublic",
+    "ManoeuvrePublic",
+    "ManoeuvresPublic",
     "PresetPublic",
     "PresetRequest",
     "PresetSubmission",
@@ -140,6 +142,29 @@ class SchedulePublic(BaseModel):
     intervals: list[BeamingIntervalPublic]
     outages: list[OutagePublic]
     counts: ScheduleCountsPublic
+
+
+class ManoeuvrePublic(BaseModel):
+    """One impulsive burn flown by station keeping."""
+
+    time: datetime = Field(description="UTC, on a sample")
+    satellite: int = Field(description="1-based")
+    reason: Literal["phase", "altitude"] = Field(
+        description="phase: a rate change to bring it back to its slot (two burns half an "
+        "orbit apart); altitude: the orbit made circular again (apoapsis, then periapsis)"
+    )
+    dv_m_s: list[float] = Field(description="Δv in MOON_ICRF, m/s")
+    dv_rtn_m_s: list[float] = Field(description="radial, along-track, cross-track, m/s")
+    magnitude_m_s: float
+
+
+class ManoeuvresPublic(BaseModel):
+    """The burns of a scenario with station keeping flown, in time order."""
+
+    count: int
+    total_delta_v_m_s: float
+    delta_v_m_s_by_satellite: dict[str, float] = Field(description="1-based satellite → m/s")
+    manoeuvres: list[ManoeuvrePublic]
 
 
 class TimeseriesPublic(BaseModel):

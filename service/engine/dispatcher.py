@@ -38,10 +38,11 @@ from service.engine.leader import Leadership
 from service.engine.planning import Batch, plan_scenario
 from service.engine.remote import run as run_remote
 from service.settings import Settings
+from service.spec import ScenarioSpec
 from service.store import LiveScenario, ProgressUpdate, Store
 from service.store.engine import now_utc
 from service.store.retention import purge_before
-from workers.satellites import SOFTWARE_VERSION
+from workers.satellites import SOFTWARE_VERSION, flight_groups
 from workers.task_protocol import EVENT_TOPIC, analysis_key, cancel_event_name
 
 __all__ = ["Dispatcher", "VersionMismatch", "database_namespace", "version_mismatches"]
@@ -268,6 +269,7 @@ class Dispatcher:
                 producing=producing,
                 batch_size=self.settings.batch_satellites,
                 namespace=self.namespace,
+                groups=flight_groups(ScenarioSpec.model_validate(spec)),
             )
             for batch in plan.new_batches:
                 if batch.key in self.cancelled:  # planned again after a cancellation

@@ -127,6 +127,7 @@ class ResultStore:
         series: dict[str, np.ndarray],
         windows: list[dict],
         schedule: dict,
+        manoeuvres: list[dict] | None = None,
     ) -> bool:
         """Write the whole result and mark the scenario succeeded, in one transaction (all or
         nothing: "succeeded" is never visible without its result). The scenario row is locked
@@ -137,7 +138,7 @@ class ResultStore:
             scenario = s.get(Scenario, scenario_id, with_for_update=True)
             if scenario is None or scenario.status not in LIVE:
                 return False
-            self._add_results(s, scenario, summary, series, windows, schedule)
+            self._add_results(s, scenario, summary, series, windows, schedule, manoeuvres)
             return True
 
     def _add_results(
@@ -148,6 +149,7 @@ class ResultStore:
         series: dict[str, np.ndarray],
         windows: list[dict],
         schedule: dict,
+        manoeuvres: list[dict] | None = None,
     ) -> None:
         scenario_id = scenario.id
         for name, column in series.items():
@@ -172,6 +174,7 @@ class ResultStore:
                 summary=summary.document(),
                 windows=windows,
                 schedule=schedule,
+                manoeuvres=manoeuvres,
                 fields=list(series),
                 created_at=now,
             )
@@ -202,6 +205,12 @@ class ResultStore:
         with self.db.read() as s:
             self._check_succeeded(s, scenario_id)
             return s.scalar(select(Result.schedule).where(Result.scenario_id == scenario_id))
+
+    def manoeuvres(self, scenario_id: str) -> list[dict] | None:
+        """The burns flown (None unless station keeping was flown)."""
+        with self.db.read() as s:
+            self._check_succeeded(s, scenario_id)
+            return s.scalar(select(Result.manoeuvres).where(Result.scenario_id == scenario_id))
 
     def windows(self, scenario_id: str) -> list[dict]:
         with self.db.read() as s:

@@ -96,6 +96,8 @@ class Result(Base):
     summary: Mapped[dict] = mapped_column(JSON)
     windows: Mapped[list] = mapped_column(JSON)
     schedule: Mapped[dict | None] = mapped_column(JSON, nullable=True)
+    # the burns flown (station_keeping.mode flown; workers.keeping_report.manoeuvre_rows)
+    manoeuvres: Mapped[list | None] = mapped_column(JSON, nullable=True)
     fields: Mapped[list] = mapped_column(JSON)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime())
 

@@ -22,6 +22,22 @@ def test_a_scenario_is_planned_in_batches_of_its_missing_satellites():
     assert plan.new_batches[0].key == batch_key("n", ["sat0", "sat2"])
 
 
+def test_satellites_that_fly_together_are_never_split_between_batches():
+    # planes of satellites 0..4: 0 1 0 1 2 (the study numbering interleaves the planes)
+    plan = plan_scenario(
+        "a", KEYS, stored=set(), producing={}, batch_size=2, namespace="n", groups=[0, 1, 0, 1, 2]
+    )
+    assert [b.indices for b in plan.new_batches] == [(0, 2), (1, 3), (4,)]
+    wide = plan_scenario(
+        "a", KEYS, stored=set(), producing={}, batch_size=4, namespace="n", groups=[0, 0, 0, 1, 1]
+    )
+    assert [b.indices for b in wide.new_batches] == [(0, 1, 2), (3, 4)]
+    one = plan_scenario(
+        "a", KEYS, stored=set(), producing={}, batch_size=2, namespace="n", groups=[0] * 5
+    )
+    assert [b.indices for b in one.new_batches] == [(0, 1, 2, 3, 4)]  # a plane larger than 2
+
+
 def test_planning_is_deterministic_and_shares_what_an_older_scenario_produces():
     first = plan_scenario("a", KEYS[:3], stored=set(), producing={}, batch_size=2, namespace="n")
     producing = {k: b.key for b in first.new_batches for k in b.satellite_keys}

@@ -68,3 +68,23 @@ def test_moving_one_satellite_changes_only_its_own_key():
     wider = _keys(satellites={"constellation": {**four, "ta_step_deg": 91.0}})
     assert spaced[0] == wider[0]  # the first satellite sits at ν = 0 in both layouts
     assert not set(spaced[1:]) & set(wider[1:])
+
+
+def test_flown_keys_cover_the_plane_and_the_station_keeping_settings():
+    # count 8 on the quad layout: satellites k and k + 4 share plane k
+    eight = {"count": 8, "ta_step_deg": 45.0}
+    plain = _keys(satellites={"constellation": eight})
+    flown = _keys(satellites={"constellation": eight}, station_keeping={"mode": "flown"})
+    assert not set(flown) & set(plain)
+    assert _keys(satellites={"constellation": eight}, station_keeping={"mode": "estimate"}) == plain
+    tighter = _keys(
+        satellites={"constellation": eight},
+        station_keeping={"mode": "flown", "phase_tolerance_deg": 2.0},
+    )
+    assert not set(tighter) & set(flown)
+    # turning plane 1 (satellites 2 and 6) changes their flown keys only
+    turned = _keys(
+        satellites={"constellation": {**eight, "raan_deg": [0.0, 95.0, 225.0, 315.0]}},
+        station_keeping={"mode": "flown"},
+    )
+    assert [k for k in range(8) if turned[k] != flown[k]] == [1, 5]

@@ -174,7 +174,8 @@ def integrate_chunk(
     corrector_degree: int,
 ) -> float:
     """Advance ``steps`` PECE steps from TDB ``t`` (global step ``first_step``); the state after
-    global step g is written to ``out_*[g // every]`` when g is a multiple of ``every``.
+    global step g is written to ``out_*[:, g // every]`` (satellites, samples, 3) when g is a
+    multiple of ``every``.
 
     The second evaluation is :func:`evaluate_corrected` with ``corrector_degree``. ``r``, ``v``,
     ``hist_*`` and ``alive`` are updated in place; returns the final time.
@@ -216,6 +217,6 @@ def integrate_chunk(
         push_history(hist_a, a_new)
         g = first_step + step + 1
         if g % every == 0:
-            out_r[g // every] = r
-            out_v[g // every] = v
+            out_r[:, g // every] = r
+            out_v[:, g // every] = v
     return t

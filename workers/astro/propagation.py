@@ -9,9 +9,10 @@ force model and runs the multistep integrator on the sample grid, satellites spl
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -27,7 +28,14 @@ from workers.astro.steps import METHODS, Method, step_for
 from workers.astro.stormer_cowell import integrate_chunk_sc
 from workers.astro.time import SampleGrid
 
-__all__ = ["Ephemeris", "IntegratorSettings", "PropagationCancelled", "propagate"]
+__all__ = [
+    "Burn",
+    "Controller",
+    "Ephemeris",
+    "IntegratorSettings",
+    "PropagationCancelled",
+    "propagate",
+]
 
 ProgressCallback = Callable[[float], None]
 
@@ -62,6 +70,35 @@ class IntegratorSettings:
 
 
 @dataclass(frozen=True)
+class Burn:
+    """An impulsive manoeuvre: satellite ``satellite`` (0-based, of the states propagated)
+    changes its velocity by ``dv_km_s`` (MOON_ICRF, km/s) at sample ``sample``; that sample's
+    state and every later one are of the trajectory after the burn. ``reason`` says why."""
+
+    sample: int
+    satellite: int
+    dv_km_s: tuple[float, float, float]
+    reason: str
+
+
+class Controller(Protocol):
+    """Decides manoeuvres while a propagation runs. :meth:`next_call` names the next sample
+    at which it is called; the call gets that sample, each satellite's states so far
+    (``r_km[k]``, ``v_km_s[k]`` of shape (samples, 3), valid up to and including ``sample``)
+    and which satellites still fly, and returns the burns to fly at that sample."""
+
+    def next_call(self, sample: int) -> int: ...
+
+    def __call__(
+        self,
+        sample: int,
+        r_km: Sequence[np.ndarray],
+        v_km_s: Sequence[np.ndarray],
+        alive: np.ndarray,
+    ) -> list[Burn]: ...
+
+
+@dataclass(frozen=True)
 class Ephemeris:
     """Positions (km) and velocities (km/s), shape (satellites, samples, 3), in ``frame``.
 
@@ -80,6 +117,7 @@ class Ephemeris:
     adjustment_m: np.ndarray | None = None
     rate_mismatch_rad_s: np.ndarray | None = None
     mean_a_residual_m: np.ndarray | None = None
+    burns: tuple[Burn, ...] | None = None  # manoeuvres flown (a propagation with a controller)
 
     @property
     def valid(self) -> np.ndarray:
@@ -114,21 +152,25 @@ def propagate(
     *,
     settings: IntegratorSettings | None = None,
     progress: ProgressCallback | None = None,
+    controller: Controller | None = None,
 ) -> Ephemeris:
     """Propagate (satellites, 6) MOON_ICRF states (km, km/s) given at ``grid.start_utc``.
 
     Returns the states on every sample of ``grid``. ``progress(fraction)`` is called between
-    chunks; it may raise :class:`PropagationCancelled` to stop.
+    chunks; it may raise :class:`PropagationCancelled` to stop. With a ``controller`` the
+    satellites fly the burns it decides (:func:`_fly`), listed in ``Ephemeris.burns``.
     """
     settings = settings or IntegratorSettings()
     states = np.array(initial_states, dtype=np.float64, ndmin=2)
     field = load_field(force_model.gravity_field, force_model.degree, force_model.order)
     validate_states(states, field.gm_km3_s2)
     run = _Run.of(grid, force_model, settings)
+    if controller is not None:
+        return _fly(run, states, grid, controller, progress)
     n_sat = states.shape[0]
-    groups = [g for g in np.array_split(np.arange(n_sat), min(settings.threads, n_sat)) if g.size]
-    r_out = np.empty((grid.samples, n_sat, 3))
-    v_out = np.empty((grid.samples, n_sat, 3))
+    groups = _groups(n_sat, settings.threads)
+    r_out = np.empty((n_sat, grid.samples, 3))
+    v_out = np.empty((n_sat, grid.samples, 3))
     impact_t = np.full(n_sat, np.inf)
     done_steps = [0] * len(groups)
     lock = threading.Lock()
@@ -141,10 +183,10 @@ def propagate(
                 progress(sum(done_steps) / max(1, run.total_steps * len(groups)))
 
     def integrate(group: int) -> None:
-        idx = groups[group]
-        found = run.integrate(states[idx], stop, lambda steps: report(group, steps))
-        if found is not None:
-            r_out[:, idx], v_out[:, idx], impact_t[idx] = found
+        rows = groups[group]
+        flight = _Flight(run, r_out[rows], v_out[rows])
+        if run.integrate(flight, states[rows], stop, lambda steps: report(group, steps)):
+            impact_t[rows] = flight.hit
 
     with ThreadPoolExecutor(max_workers=len(groups)) as pool:
         futures = [pool.submit(integrate, g) for g in range(len(groups))]
@@ -155,12 +197,14 @@ def propagate(
             stop.set()
             raise
     impact_index = _freeze_after_impact(grid.t_tdb_s, impact_t, r_out, v_out)
-    return Ephemeris(
-        grid.t_tdb_s,
-        np.ascontiguousarray(r_out.transpose(1, 0, 2)),
-        np.ascontiguousarray(v_out.transpose(1, 0, 2)),
-        impact_index,
-    )
+    return Ephemeris(grid.t_tdb_s, r_out, v_out, impact_index)
+
+
+def _groups(n: int, threads: int) -> list[slice]:
+    """Satellites 0 … n − 1 in up to ``threads`` contiguous runs, one per thread (a run of
+    rows of a C-ordered (n, samples, 3) array is one too)."""
+    split = [g for g in np.array_split(np.arange(n), min(threads, n)) if g.size]
+    return [slice(int(g[0]), int(g[-1]) + 1) for g in split]
 
 
 @dataclass(frozen=True)
@@ -201,87 +245,186 @@ class _Run:
         )
 
     def integrate(
-        self, states: np.ndarray, stop: threading.Event, report: Callable[[int], None]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """States (samples, n, 3) ×2 and impact epochs (TDB s, inf if none) of (n, 6)
-        ``states``: RK4 start-up, then chunks of the method's steps with ``report(steps
-        done)`` between them; None when ``stop`` is set."""
-        k, n = self.settings.order, states.shape[0]
-        r = np.ascontiguousarray(states[:, :3])
-        v = np.ascontiguousarray(states[:, 3:])
-        alive = np.ones(n, dtype=np.bool_)
-        hit = np.full(n, np.inf)
-        out_r = np.empty((self.samples, n, 3))
-        out_v = np.empty((self.samples, n, 3))
-        hist_v = np.empty((k, n, 3))
-        hist_a = np.empty((k, n, 3))
-        step, d = self._start(r, v, alive, hit, hist_v, hist_a, out_r, out_v)
-        while step < self.total_steps:
-            if stop.is_set():
-                return None
-            count = min(self.settings.chunk_steps, self.total_steps - step)
-            t, h, c = self.t0_tdb_s + step * self.h_s, self.h_s, self.coefficients
-            fm, every, low = self.fm, self.every, self.settings.corrector_degree
-            if self.settings.method == "adams":
-                integrate_chunk(
-                    t, h, step, count, every, r, v, hist_v, hist_a, c[0], c[1],
-                    alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, low,
-                )  # fmt: skip
-            else:
-                integrate_chunk_sc(
-                    t, h, step, count, every, r, d, hist_a, c[0], c[1], c[2],
-                    alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, low,
-                )  # fmt: skip
-            step += count
-            report(step)
-        return out_r, out_v, hit
-
-    def _start(
         self,
-        r: np.ndarray,
-        v: np.ndarray,
-        alive: np.ndarray,
-        hit: np.ndarray,
-        hist_v: np.ndarray,
-        hist_a: np.ndarray,
-        out_r: np.ndarray,
-        out_v: np.ndarray,
-    ) -> tuple[int, np.ndarray]:
-        """The first k − 1 steps by RK4 (filling the history and the samples among them);
-        returns the step reached and the last position difference (km)."""
-        start_k = min(self.settings.order, self.total_steps + 1)
-        n = r.shape[0]
+        flight: _Flight,
+        states: np.ndarray,
+        stop: threading.Event,
+        report: Callable[[int], None],
+    ) -> bool:
+        """Fly (n, 6) ``states`` over the whole run in ``flight``: RK4 start-up, then chunks
+        of the method's steps with ``report(steps done)`` between them; False if ``stop``
+        was set."""
+        flight.start(states, 0)
+        while flight.step < self.total_steps:
+            if stop.is_set():
+                return False
+            flight.advance(min(flight.step + self.settings.chunk_steps, self.total_steps))
+            report(flight.step)
+        return True
+
+
+class _Flight:
+    """Satellites integrated together on a run's steps, resumable: :meth:`start` fills the
+    multistep history by RK4 from any global step (the epoch, or a sample after a burn) and
+    :meth:`advance` runs the method's steps on to another; the samples reached are written
+    to ``out_r``, ``out_v`` (n, samples, 3, C-ordered), an impact epoch to
+    ``hit``."""
+
+    def __init__(self, run: _Run, out_r: np.ndarray, out_v: np.ndarray) -> None:
+        n, k = out_r.shape[0], run.settings.order
+        self.run = run
+        self.step = 0
+        self.alive = np.ones(n, dtype=np.bool_)
+        self.hit = np.full(n, np.inf)
+        self.out_r = out_r
+        self.out_v = out_v
+        self.r = np.empty((n, 3))
+        self.v = np.empty((n, 3))
+        self.d = np.zeros((n, 3))
+        self.hist_v = np.empty((k, n, 3))
+        self.hist_a = np.empty((k, n, 3))
+
+    def start(self, states: np.ndarray, step: int) -> None:
+        """Restart from (n, 6) ``states`` at global ``step``: the first k − 1 steps by RK4,
+        filling the history and the samples among them."""
+        run = self.run
+        start_k = min(run.settings.order, run.total_steps - step + 1)
+        n = states.shape[0]
+        self.r[:] = states[:, :3]
+        self.v[:] = states[:, 3:]
         sr, sv = np.empty((start_k, n, 3)), np.empty((start_k, n, 3))
         start_history(
-            self.t0_tdb_s,
-            self.h_s,
+            run.t0_tdb_s + step * run.h_s,
+            run.h_s,
             start_k,
-            self.settings.startup_substeps,
-            r,
-            v,
-            alive,
-            hit,
+            run.settings.startup_substeps,
+            self.r,
+            self.v,
+            self.alive,
+            self.hit,
             R_MOON_MEAN_KM,
-            self.fm,
-            hist_v[:start_k],
-            hist_a[:start_k],
+            run.fm,
+            self.hist_v[:start_k],
+            self.hist_a[:start_k],
             sr,
             sv,
         )
-        for j in range(0, start_k, self.every):
-            out_r[j // self.every], out_v[j // self.every] = sr[j], sv[j]
-        d = sr[-1] - sr[-2] if start_k >= 2 else np.zeros_like(r)
-        return start_k - 1, np.ascontiguousarray(d)
+        for j in range(-step % run.every, start_k, run.every):
+            self.out_r[:, (step + j) // run.every] = sr[j]
+            self.out_v[:, (step + j) // run.every] = sv[j]
+        self.d[:] = sr[-1] - sr[-2] if start_k >= 2 else 0.0
+        self.step = step + start_k - 1
+
+    def restart(self, columns: list[int], states: np.ndarray, step: int) -> None:
+        """Restart the satellites at ``columns`` from (len, 6) ``states`` at global ``step``
+        (a sample's, already reached). When the flight stands at that step the others go on
+        undisturbed: the restarted ones take the RK4 start-up in a flight of their own while
+        the others take the same k − 1 steps by the multistep method, and the two are joined.
+        A flight already past that step restarts whole from its states there."""
+        sample = step // self.run.every
+        if self.step != step:
+            mixed = np.hstack([self.out_r[:, sample], self.out_v[:, sample]])
+            mixed[columns] = states
+            self.start(mixed, step)
+            return
+        shape = (len(columns), self.run.samples, 3)  # only the start-up's samples are written
+        part = _Flight(self.run, np.empty(shape), np.empty(shape))
+        part.start(states, step)
+        flying = self.alive.copy()
+        self.alive[columns] = False
+        self.advance(part.step)
+        self.alive[:] = flying
+        for j, c in enumerate(columns):
+            self.alive[c], self.hit[c] = part.alive[j], part.hit[j]
+            self.r[c], self.v[c], self.d[c] = part.r[j], part.v[j], part.d[j]
+            self.hist_v[:, c], self.hist_a[:, c] = part.hist_v[:, j], part.hist_a[:, j]
+            reached = slice(sample, part.step // self.run.every + 1)
+            self.out_r[c, reached] = part.out_r[j, reached]
+            self.out_v[c, reached] = part.out_v[j, reached]
+
+    def advance(self, to: int) -> None:
+        """Run the multistep method from the current step to global step ``to``."""
+        if to <= self.step:
+            return
+        run, c = self.run, self.run.coefficients
+        t, h, count = run.t0_tdb_s + self.step * run.h_s, run.h_s, to - self.step
+        fm, every, low = run.fm, run.every, run.settings.corrector_degree
+        r, v, d, alive, hit, out_r, out_v = (
+            self.r, self.v, self.d, self.alive, self.hit, self.out_r, self.out_v
+        )  # fmt: skip
+        if run.settings.method == "adams":
+            integrate_chunk(
+                t, h, self.step, count, every, r, v, self.hist_v, self.hist_a, c[0], c[1],
+                alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, low,
+            )  # fmt: skip
+        else:
+            integrate_chunk_sc(
+                t, h, self.step, count, every, r, d, self.hist_a, c[0], c[1], c[2],
+                alive, hit, R_MOON_MEAN_KM, fm, out_r, out_v, low,
+            )  # fmt: skip
+        self.step = to
+
+
+def _fly(
+    run: _Run,
+    states: np.ndarray,
+    grid: SampleGrid,
+    controller: Controller,
+    progress: ProgressCallback | None,
+) -> Ephemeris:
+    """The satellites in one :class:`_Flight` per thread, advanced together to the sample the
+    controller names next. A burn adds its Δv to the velocity of its sample and restarts the
+    satellite's integration there (RK4 start-up, then the multistep method,
+    :meth:`_Flight.restart`). A burn of an impacted satellite is dropped."""
+    n, last = states.shape[0], grid.samples - 1
+    r_out, v_out = np.empty((n, grid.samples, 3)), np.empty((n, grid.samples, 3))
+    groups = _groups(n, run.settings.threads)
+    flights = [_Flight(run, r_out[g], v_out[g]) for g in groups]
+    where = [(f, j) for f, g in enumerate(groups) for j in range(g.stop - g.start)]
+    for flight, g in zip(flights, groups, strict=True):
+        flight.start(states[g], 0)
+    flown: list[Burn] = []
+    sample = 0
+    views_r, views_v = list(r_out), list(v_out)
+    with ThreadPoolExecutor(max_workers=len(flights)) as pool:
+        while sample < last:
+            to = min(last, max(sample + 1, controller.next_call(sample)))
+            list(pool.map(_Flight.advance, flights, [to * run.every] * len(flights)))
+            sample = to
+            alive = np.array([flights[f].alive[j] for f, j in where])
+            burnt: dict[int, list[int]] = {}
+            for burn in controller(sample, views_r, views_v, alive):
+                f, j = where[burn.satellite]
+                if flights[f].alive[j]:
+                    flights[f].out_v[j, sample] += burn.dv_km_s
+                    burnt.setdefault(f, []).append(j)
+                    flown.append(burn)
+            for f, columns in burnt.items():
+                flight = flights[f]
+                state = np.hstack([flight.out_r[columns, sample], flight.out_v[columns, sample]])
+                flight.restart(columns, state, sample * run.every)
+            if progress is not None:
+                progress(sample / last)
+    impact_t = np.concatenate([f.hit for f in flights])
+    impact_index = _freeze_after_impact(grid.t_tdb_s, impact_t, r_out, v_out)
+    return Ephemeris(
+        grid.t_tdb_s,
+        r_out,
+        v_out,
+        impact_index,
+        burns=tuple(sorted(flown, key=lambda b: (b.sample, b.satellite))),
+    )
 
 
 def _freeze_after_impact(
     t_samples: np.ndarray, impact_t: np.ndarray, r_out: np.ndarray, v_out: np.ndarray
 ) -> np.ndarray:
     """Each satellite's first sample at or after its impact (−1 if none); from there on its
-    position is held at the last sample before and its velocity is zero (in place)."""
+    position is held at the last sample before and its velocity is zero (in place, in the
+    (satellites, samples, 3) states)."""
     impact_index = np.full(impact_t.size, -1, dtype=np.int64)
     for s in np.flatnonzero(np.isfinite(impact_t)):
         impact_index[s] = int(np.searchsorted(t_samples, impact_t[s] - 1e-9))
-        r_out[impact_index[s] :, s] = r_out[max(impact_index[s] - 1, 0), s]
-        v_out[impact_index[s] :, s] = 0.0
+        r_out[s, impact_index[s] :] = r_out[s, max(impact_index[s] - 1, 0)]
+        v_out[s, impact_index[s] :] = 0.0
     return impact_index

@@ -65,7 +65,8 @@ def integrate_chunk_sc(
     corrector_degree: int,
 ) -> float:
     """Advance ``steps`` PECE steps from TDB ``t`` (global step ``first_step``); the state after
-    global step g is written to ``out_*[g // every]`` when g is a multiple of ``every``.
+    global step g is written to ``out_*[:, g // every]`` (satellites, samples, 3) when g is a
+    multiple of ``every``.
 
     ``r``, ``d`` (km), ``hist_a`` (km/s², newest first) and ``alive`` are updated in place;
     returns the final time.
@@ -101,6 +102,6 @@ def integrate_chunk_sc(
         push_history(hist_a, a_new)
         g = first_step + step + 1
         if g % every == 0:
-            out_r[g // every] = r
-            velocity_kernel(h, d, hist_a, gamma, out_v[g // every])
+            out_r[:, g // every] = r
+            velocity_kernel(h, d, hist_a, gamma, out_v[:, g // every])
     return t

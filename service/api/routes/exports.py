@@ -1,4 +1,5 @@
-"""A succeeded scenario's schedule, SPICE kernel, CZML scene and bundle of everything."""
+"""A succeeded scenario's schedule, manoeuvres, SPICE kernel, CZML scene and bundle of
+everything."""
 
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from service.api.routes.results import (
     succeeded_scenario,
     wants_csv,
 )
-from service.api.schemas import SchedulePublic
+from service.api.schemas import ManoeuvresPublic, SchedulePublic
 from service.exports.bundle import ZipSink, bundle_files, czml_inputs
 from service.exports.sources import stored_outputs
 from service.exports.spk import write_spk
@@ -86,6 +87,63 @@ def get_schedule(
     if wants_csv(request, format):
         return Response(csv_text(*schedule_rows(table, scenario.spec["panels"])), media_type=CSV)
     return ORJSONResponse(table)
+
+
+@router.get(
+    "/manoeuvres",
+    response_model=ManoeuvresPublic,
+    responses={
+        200: JSON_OR_CSV,
+        404: {"description": "no such scenario, or its station keeping was not flown"},
+        **_NOT_READY,
+    },
+)
+def get_manoeuvres(
+    scenario_id: str,
+    request: Request,
+    store: StoreDep,
+    principal: PrincipalDep,
+    format: FormatQuery = None,
+) -> Response:
+    """The burns station keeping flew (``station_keeping.mode`` flown), in time order: time,
+    satellite, reason, Δv in MOON_ICRF and in radial/along-track/cross-track axes, magnitude;
+    with the total and each satellite's sum. ``text/csv`` by ``Accept`` or ``format=csv``."""
+    succeeded_scenario(store, scenario_id, principal)
+    rows = store.results.manoeuvres(scenario_id)
+    if rows is None:
+        raise ProblemError(
+            404,
+            "No manoeuvres",
+            "this scenario estimates station keeping (station_keeping.mode estimate); "
+            "submit it with mode flown to fly the manoeuvres",
+        )
+    if wants_csv(request, format):
+        header = ["time", "satellite", "reason", "dv_x_m_s", "dv_y_m_s", "dv_z_m_s"]
+        header += ["dv_r_m_s", "dv_t_m_s", "dv_n_m_s", "magnitude_m_s"]
+        table = [
+            [
+                r["time"],
+                r["satellite"],
+                r["reason"],
+                *r["dv_m_s"],
+                *r["dv_rtn_m_s"],
+                r["magnitude_m_s"],
+            ]
+            for r in rows
+        ]
+        return Response(csv_text(header, table), media_type=CSV)
+    by_satellite: dict[str, float] = {}
+    for r in rows:
+        key = str(r["satellite"])
+        by_satellite[key] = by_satellite.get(key, 0.0) + r["magnitude_m_s"]
+    return ORJSONResponse(
+        {
+            "count": len(rows),
+            "total_delta_v_m_s": sum(by_satellite.values()),
+            "delta_v_m_s_by_satellite": dict(sorted(by_satellite.items(), key=lambda i: int(i[0]))),
+            "manoeuvres": rows,
+        }
+    )
 
 
 @router.get(

@@ -269,10 +269,30 @@ def _summary_table(summary: SummaryPublic) -> str:
             "rate</th><th>longest outage (min)</th><th>handovers</th><th>mean power</th></tr>"
             f"{each}</table>"
         )
-    return table
+    return table + _keeping_table(summary)
 
 
-def _downloads(api: str, fields: list[str]) -> str:
+def _keeping_table(summary: SummaryPublic) -> str:
+    """Station keeping flown: the burns, their Δv per satellite-year, and the access and Δv
+    estimate of the same satellites unmanoeuvred."""
+    keeping = summary.formation.station_keeping if summary.formation else None
+    if keeping is None or keeping.unmanoeuvred is None:
+        return ""
+    per_year = [x for x in keeping.delta_v_m_s_per_year if x is not None]
+    ratio = keeping.flown_to_estimate
+    return (
+        "<table id=station-keeping><tr><th>station keeping flown: burns</th><th>Δv per "
+        "satellite-year, mean / max (m/s)</th><th>access unmanoeuvred</th><th>satellites "
+        "impacted unmanoeuvred</th><th>flown ÷ first-order estimate</th></tr>"
+        f"<tr><td>{keeping.manoeuvres}</td><td>{sum(per_year) / max(1, len(per_year)):.2f} / "
+        f"{max(per_year, default=0.0):.2f}</td>"
+        f"<td>{keeping.unmanoeuvred.access_rate:.4f}</td>"
+        f"<td>{len(keeping.unmanoeuvred.impacted_satellites)}</td>"
+        f"<td>{'–' if ratio is None else f'{ratio:.2f}'}</td></tr></table>"
+    )
+
+
+def _downloads(api: str, fields: list[str], flown: bool = False) -> str:
     plots = ["power", "visibility", "access"] + (["soc"] if series.SOC in fields else [])
     pngs = " · ".join(f"<a href='{api}/plots/{p}.png'>{p}</a>" for p in plots)
     return (
@@ -282,7 +302,14 @@ def _downloads(api: str, fields: list[str]) -> str:
         f"<a href='{api}/access'>access windows (JSON)</a>, "
         f"<a href='{api}/access?format=csv'>(CSV)</a> · "
         f"<a href='{api}/schedule'>beaming schedule (JSON)</a>, "
-        f"<a href='{api}/schedule?format=csv'>(CSV)</a> · ephemeris of satellite 1: "
+        f"<a href='{api}/schedule?format=csv'>(CSV)</a> · "
+        + (
+            f"<a href='{api}/manoeuvres'>manoeuvres (JSON)</a>, "
+            f"<a href='{api}/manoeuvres?format=csv'>(CSV)</a> · "
+            if flown
+            else ""
+        )
+        + "ephemeris of satellite 1: "
         f"<a href='{api}/satellites/1/ephemeris'>JSON</a>, "
         f"<a href='{api}/satellites/1/ephemeris?format=oem'>CCSDS OEM</a> · "
         f"<a href='{api}/ephemeris.bsp'>SPICE SPK kernel</a> · "
@@ -325,7 +352,8 @@ def _results_section(store: Store, s: Scenario) -> str:
         "<h2>Beaming timeline</h2><p class=hint>One lane per satellite (numbered at the left), "
         "outages in red on top; point at a bar for its times.</p>"
         "<canvas id=timeline></canvas><p id=timeline-info> </p>"
-        f"{_downloads(api, fields)}</section>"
+        f"{_downloads(api, fields, spec.get('station_keeping', {}).get('mode') == 'flown')}"
+        "</section>"
     )
 
 
