@@ -45,12 +45,7 @@ from workers.mission import (
     station_keeping,
 )
 from workers.mission.energy import BatteryModel, simulate
-from workers.mission.formation import (
-    argument_of_latitude_rad,
-    mean_rate_of_u_rad_s,
-    phase_deviation_deg,
-    slot_deviation_deg,
-)
+from workers.mission.formation import FormationPass
 from workers.mission.manoeuvres import ALTITUDE, PHASE, REASONS
 from workers.mission.rows import building_rows
 from workers.mission.satellite_power import sunlit
@@ -466,48 +461,54 @@ def _initialisation(spec: ScenarioSpec, eph: Ephemeris) -> InitialisationPublic:
     )
 
 
+def _by_plane(values: dict[int, float]) -> dict[str, float]:
+    """Per plane, numbered from 1."""
+    return {str(p + 1): v for p, v in values.items()}
+
+
+FORMATION_CHUNK = 65536  # samples per chunk of the formation pass (45.5 days at 60 s)
+
+
 def _formation(spec: ScenarioSpec, eph: Ephemeris) -> tuple[FormationPublic, dict[str, np.ndarray]]:
     """Phase spread between neighbours in each plane, departures from the slots, the altitude
-    range and the station-keeping estimate over the window, and the phase and slot deviation
-    series (satellites that impacted are left out)."""
+    range and the station keeping over the window, and the phase and slot deviation series
+    (satellites that impacted are left out), in chunks of ``FORMATION_CHUNK`` samples."""
     els = element_set(spec)
     flying = eph.impact_index < 0
-    radius = np.sqrt(np.einsum("knj,knj->kn", eph.r_km, eph.r_km))
-    altitude = radius[eph.valid] - R_MOON_MEAN_KM
-    if flying.all():  # no copies of the (K, N, 3) states when none impacted (the usual case)
-        u = argument_of_latitude_rad(eph.r_km, eph.v_km_s)
-    else:
-        u = argument_of_latitude_rad(eph.r_km[flying], eph.v_km_s[flying])
-    deviation = np.zeros(eph.t_tdb_s.size)
-    slot = np.zeros(eph.t_tdb_s.size)
-    by_plane: dict[str, float] = {}
-    slot_by_plane: dict[str, float] = {}
-    if flying.sum() >= 2:
-        deviation, per_plane = phase_deviation_deg(
-            u, els.plane[flying], (els.ta_rad + els.argp_rad)[flying]
-        )
-        by_plane = {str(p + 1): v for p, v in per_plane.items()}
-        slot, slot_per_plane = slot_deviation_deg(u, els.plane[flying])
-        slot_by_plane = {str(p + 1): v for p, v in slot_per_plane.items()}
-    keeping = _station_keeping(spec, eph, u, radius[flying])
+    rows = slice(None) if flying.all() else np.flatnonzero(flying)  # no copies in the usual case
+    seen = FormationPass(els.plane[flying], (els.ta_rad + els.argp_rad)[flying], eph.t_tdb_s)
+    low, high = np.inf, -np.inf
+    for first in range(0, eph.t_tdb_s.size, FORMATION_CHUNK):
+        part = slice(first, first + FORMATION_CHUNK)
+        r = eph.r_km[:, part]
+        altitude = np.sqrt(np.einsum("knj,knj->kn", r, r))[eph.valid[:, part]] - R_MOON_MEAN_KM
+        if altitude.size:
+            low, high = min(low, float(altitude.min())), max(high, float(altitude.max()))
+        if flying.any():
+            seen.add(first, eph.r_km[rows, part], eph.v_km_s[rows, part])
     formation = FormationPublic(
-        station_keeping=keeping,
-        max_phase_deviation_deg=float(deviation.max()),
-        max_phase_deviation_deg_by_plane=by_plane,
-        max_slot_deviation_deg=float(slot.max()),
-        max_slot_deviation_deg_by_plane=slot_by_plane,
-        min_altitude_km=float(altitude.min()),
-        max_altitude_km=float(altitude.max()),
+        station_keeping=_station_keeping(spec, eph, seen),
+        max_phase_deviation_deg=float(seen.deviation_deg.max()),
+        max_phase_deviation_deg_by_plane={
+            str(p + 1): v for p, v in seen.deviation_by_plane.items()
+        },
+        max_slot_deviation_deg=float(seen.slot_deg.max()),
+        max_slot_deviation_deg_by_plane={str(p + 1): v for p, v in seen.slot_by_plane.items()},
+        min_altitude_km=low,
+        max_altitude_km=high,
     )
-    return formation, {series.PHASE_DEVIATION_DEG: deviation, series.SLOT_DEVIATION_DEG: slot}
+    return formation, {
+        series.PHASE_DEVIATION_DEG: seen.deviation_deg,
+        series.SLOT_DEVIATION_DEG: seen.slot_deg,
+    }
 
 
 def _station_keeping(
-    spec: ScenarioSpec, eph: Ephemeris, u: np.ndarray, radius: np.ndarray
+    spec: ScenarioSpec, eph: Ephemeris, seen: FormationPass
 ) -> StationKeepingPublic:
     """Per satellite, the Δv flown (the ephemeris's burns) or else the first-order estimate
-    from the flying satellites' arguments of latitude ``u`` and radii (K', N), in all and per
-    reason (``phase``, ``altitude``); null for the impacted."""
+    from the flying satellites' mean rates and radii (``seen``), in all and per reason
+    (``phase``, ``altitude``); null for the impacted."""
     els, sk = element_set(spec), spec.station_keeping
     flying = eph.impact_index < 0
     t = eph.t_tdb_s - eph.t_tdb_s[0]
@@ -520,8 +521,9 @@ def _station_keeping(
     elif flying.any():
         estimate = station_keeping.delta_v_m_s(
             max(float(t[-1]), 1.0),
-            mean_rate_of_u_rad_s(t, u),
-            radius,
+            seen.mean_rate_rad_s,
+            seen.mean_radius_km,
+            seen.min_radius_km,
             els.plane[flying],
             field_gm_km3_s2(spec),
             sk.phase_tolerance_deg,

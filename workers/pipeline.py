@@ -72,22 +72,25 @@ ABSURD_SPEED_KM_S = 25.0
 
 def check_states(spec: ScenarioSpec, indices: list[int], eph: Ephemeris) -> None:
     """Refuse an ephemeris with a non-finite state, a satellite inside the Moon, or an absurd
-    radius or speed, before impact (``ValueError`` naming the satellite and the sample)."""
-    radius = np.linalg.norm(eph.r_km, axis=2)
-    speed = np.linalg.norm(eph.v_km_s, axis=2)
-    finite = np.isfinite(eph.r_km).all(axis=2) & np.isfinite(eph.v_km_s).all(axis=2)
-    tests = (
-        (~finite, "a non-finite state"),
-        (finite & (radius < INSIDE_MOON_KM), "a position inside the Moon"),
-        (finite & (radius > ABSURD_RADIUS_KM), f"a radius over {ABSURD_RADIUS_KM:g} km"),
-        (finite & (speed > ABSURD_SPEED_KM_S), f"a speed over {ABSURD_SPEED_KM_S:g} km/s"),
-    )
-    for bad, what in tests:
-        bad &= eph.valid
-        if bad.any():
-            j, n = np.unravel_index(np.argmax(bad), bad.shape)
-            when = (spec.epoch + timedelta(seconds=float(n) * spec.step_s)).isoformat()
-            raise ValueError(f"satellite {indices[j] + 1} has {what} at sample {n} ({when})")
+    radius or speed, before impact (``ValueError`` naming the satellite and the sample); one
+    satellite at a time, so the working set is one satellite's samples."""
+    valid = eph.valid
+    for j in range(eph.r_km.shape[0]):
+        radius = np.linalg.norm(eph.r_km[j], axis=1)
+        speed = np.linalg.norm(eph.v_km_s[j], axis=1)
+        finite = np.isfinite(eph.r_km[j]).all(axis=1) & np.isfinite(eph.v_km_s[j]).all(axis=1)
+        tests = (
+            (~finite, "a non-finite state"),
+            (finite & (radius < INSIDE_MOON_KM), "a position inside the Moon"),
+            (finite & (radius > ABSURD_RADIUS_KM), f"a radius over {ABSURD_RADIUS_KM:g} km"),
+            (finite & (speed > ABSURD_SPEED_KM_S), f"a speed over {ABSURD_SPEED_KM_S:g} km/s"),
+        )
+        for bad, what in tests:
+            bad &= valid[j]
+            if bad.any():
+                n = int(np.argmax(bad))
+                when = (spec.epoch + timedelta(seconds=float(n) * spec.step_s)).isoformat()
+                raise ValueError(f"satellite {indices[j] + 1} has {what} at sample {n} ({when})")
 
 
 def propagate_batch(

@@ -8,10 +8,13 @@ the slope of a least-squares line through the unwrapped u(t) (rad/s).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 from numba import njit
 
 __all__ = [
+    "FormationPass",
     "argument_of_latitude_rad",
     "mean_rate_of_u_rad_s",
     "mean_rate_rad_s",
@@ -143,6 +146,83 @@ def slot_deviation_deg(u_rad: np.ndarray, plane: np.ndarray) -> tuple[np.ndarray
     drifting against each other, which is what breaks a sparse layout's coverage."""
     advance = unwrapped_rad(u_rad)
     advance -= advance[:, :1]
-    departure = np.degrees(np.abs(advance - advance.mean(axis=0)))
+    return _slot_departure_deg(advance, plane)
+
+
+def _slot_departure_deg(
+    advance_rad: np.ndarray, plane: np.ndarray
+) -> tuple[np.ndarray, dict[int, float]]:
+    """:func:`slot_deviation_deg` of the advances Δu (K, N), rad."""
+    departure = np.degrees(np.abs(advance_rad - advance_rad.mean(axis=0)))
     per_plane = {int(p): float(departure[plane == p].max()) for p in np.unique(plane)}
     return departure.max(axis=0), per_plane
+
+
+def _merge_max(into: dict[int, float], new: dict[int, float]) -> None:
+    for key, value in new.items():
+        into[key] = max(into.get(key, value), value)
+
+
+@dataclass
+class FormationPass:
+    """The formation metrics of a window taken chunk by chunk in time order (:meth:`add`), so
+    that the working set is (K, chunk) whatever the window's length: per sample the worst
+    neighbour-spacing deviation and slot departure (deg, as :func:`phase_deviation_deg` and
+    :func:`slot_deviation_deg`), their maxima per plane, and per satellite the mean rate of
+    u (rad/s: the least-squares slope Σ (t − t̄) u / Σ (t − t̄)², t̄ over the whole window, so
+    the sums add across chunks), the mean and least radius (km).
+
+    ``plane`` and ``nominal_rad`` are those of the K satellites passed to :meth:`add`;
+    ``t_s`` the window's sample times."""
+
+    plane: np.ndarray
+    nominal_rad: np.ndarray
+    t_s: np.ndarray
+    deviation_deg: np.ndarray = field(init=False)
+    slot_deg: np.ndarray = field(init=False)
+    deviation_by_plane: dict[int, float] = field(init=False, default_factory=dict)
+    slot_by_plane: dict[int, float] = field(init=False, default_factory=dict)
+    _tu: np.ndarray = field(init=False)
+    _radius_sum: np.ndarray = field(init=False)
+    min_radius_km: np.ndarray = field(init=False)
+    _start: np.ndarray = field(init=False)
+    _last: tuple[np.ndarray, np.ndarray] | None = field(init=False, default=None)
+
+    def __post_init__(self) -> None:
+        k, n = self.plane.size, self.t_s.size
+        self.deviation_deg, self.slot_deg = np.zeros(n), np.zeros(n)
+        self._tu, self._radius_sum = np.zeros(k), np.zeros(k)
+        self.min_radius_km = np.full(k, np.inf)
+        self._centred = self.t_s - self.t_s.mean()
+
+    def add(self, first: int, r_km: np.ndarray, v_km_s: np.ndarray) -> None:
+        """The states (K, C, 3) of samples ``first`` … ``first`` + C − 1, the chunk after
+        the last one added."""
+        u = argument_of_latitude_rad(r_km, v_km_s)
+        if self._last is None:  # Δu continuous across chunks, as one unwrap of the window
+            advance = unwrapped_rad(u)
+            self._start = advance[:, :1].copy()
+        else:
+            wrapped, unwrapped = self._last
+            advance = unwrapped_rad(np.hstack([wrapped, u]))[:, 1:] - wrapped + unwrapped
+        self._last = (u[:, -1:], advance[:, -1:])
+        stop = first + u.shape[1]
+        self._tu += advance @ self._centred[first:stop]
+        radius = np.sqrt(np.einsum("knj,knj->kn", r_km, r_km))
+        self._radius_sum += radius.sum(axis=1)
+        self.min_radius_km = np.minimum(self.min_radius_km, radius.min(axis=1))
+        if self.plane.size < 2:
+            return
+        deviation, by_plane = phase_deviation_deg(u, self.plane, self.nominal_rad)
+        slot, slot_by_plane = _slot_departure_deg(advance - self._start, self.plane)
+        self.deviation_deg[first:stop], self.slot_deg[first:stop] = deviation, slot
+        _merge_max(self.deviation_by_plane, by_plane)
+        _merge_max(self.slot_by_plane, slot_by_plane)
+
+    @property
+    def mean_rate_rad_s(self) -> np.ndarray:
+        return self._tu / (self._centred @ self._centred)
+
+    @property
+    def mean_radius_km(self) -> np.ndarray:
+        return self._radius_sum / self.t_s.size

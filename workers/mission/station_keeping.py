@@ -21,7 +21,8 @@ __all__ = ["delta_v_m_s"]
 def delta_v_m_s(
     duration_s: float,
     rate_rad_s: np.ndarray,
-    radius_km: np.ndarray,
+    mean_radius_km: np.ndarray,
+    min_radius_km: np.ndarray,
     plane: np.ndarray,
     gm_km3_s2: float,
     phase_tolerance_deg: float,
@@ -29,17 +30,17 @@ def delta_v_m_s(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Δv (m/s) per satellite over a window of ``duration_s`` for the phase and for the
     altitude, from each satellite's mean rate of argument of latitude ``rate_rad_s`` (K,),
-    radius over the window ``radius_km`` (K, N) and ``plane`` (K,); the plane mean rate is
+    mean and least radius over the window (K,) and ``plane`` (K,); the plane mean rate is
     over the satellites given."""
     phase = np.zeros(rate_rad_s.size)
     altitude = np.zeros(rate_rad_s.size)
     for k in range(rate_rad_s.size):
         d_rate = rate_rad_s[k] - rate_rad_s[plane == plane[k]].mean()
-        a = float(np.mean(radius_km[k]))
+        a = float(mean_radius_km[k])
         n = np.sqrt(gm_km3_s2 / a**3)
         drift_deg = np.degrees(abs(d_rate) * duration_s)
         if drift_deg > phase_tolerance_deg:
             phase[k] = a / 3.0 * abs(d_rate)
-        h_min = float(radius_km[k].min() - R_MOON_MEAN_KM)
+        h_min = float(min_radius_km[k] - R_MOON_MEAN_KM)
         altitude[k] = n / 4.0 * max(0.0, min_altitude_km - h_min)
     return phase * 1000.0, altitude * 1000.0
