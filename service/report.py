@@ -30,6 +30,15 @@ def summary_text(name: str, summary: SummaryPublic) -> str:
     if summary.battery is not None:
         b = summary.battery
         lines.append(f"  battery min SOC {b.min_soc:.3f}, {b.minutes_at_empty:.0f} min empty")
+    keeping = summary.formation.station_keeping if summary.formation else None
+    if keeping is not None and keeping.unmanoeuvred is not None:
+        per_year = [x for x in keeping.delta_v_m_s_per_year if x is not None]
+        lines.append(
+            f"  station keeping flown: {keeping.manoeuvres} burns, Δv per satellite-year mean "
+            f"{sum(per_year) / max(1, len(per_year)):.2f} m/s, max {max(per_year, default=0):.2f}"
+            f" m/s; unmanoeuvred access {keeping.unmanoeuvred.access_rate:.4f}, "
+            f"{len(keeping.unmanoeuvred.impacted_satellites)} impacted"
+        )
     return "\n".join(lines) + "\n"
 
 

@@ -31,6 +31,7 @@ from service.exports.tables import (
     ACCESS_COLUMNS,
     access_rows,
     csv_text,
+    manoeuvre_csv,
     schedule_rows,
     schedule_table,
     series_csv,
@@ -68,6 +69,7 @@ class ScenarioOutputs:
     render_scene: Callable[..., str] | None
     software_version: str
     data_manifest: list[dict[str, str]]
+    manoeuvres: list[dict[str, Any]] | None = None  # station keeping flown
 
 
 Sink = Callable[[str], AbstractContextManager[IO[bytes]]]
@@ -162,6 +164,8 @@ def _members(
         table = schedule_table(spec, out.schedule)
         yield "schedule.json", [_json_bytes(table)]
         yield "schedule.csv", [csv_text(*schedule_rows(table, panels)).encode()]
+    if out.manoeuvres is not None:
+        yield "manoeuvres.csv", [manoeuvre_csv(out.manoeuvres).encode()]
     access = access_rows(spec, out.windows)
     yield "access.csv", [csv_text(ACCESS_COLUMNS, (r.values() for r in access)).encode()]
     if not ephemerides:

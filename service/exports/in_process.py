@@ -36,4 +36,5 @@ def run_outputs(spec: ScenarioSpec, eph: Ephemeris, result: AnalysisResult) -> S
         render_scene=scene,
         software_version=SOFTWARE_VERSION,
         data_manifest=data_manifest(),
+        manoeuvres=result.manoeuvres,
     )

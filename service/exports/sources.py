@@ -44,4 +44,5 @@ def stored_outputs(
         render_scene=render_scene,
         software_version=scenario.software_version,
         data_manifest=scenario.data_manifest,
+        manoeuvres=store.results.manoeuvres(sid),
     )

@@ -22,6 +22,7 @@ __all__ = [
     "access_rows",
     "csv_text",
     "instants_iso",
+    "manoeuvre_csv",
     "schedule_rows",
     "schedule_table",
     "series_csv",
@@ -145,3 +146,20 @@ def series_csv(
         columns = read(first, stop)
         times = sample_times_iso(spec["epoch"], spec["step_s"], first, stop, 1)
         yield csv_text(None, zip(times, *(columns[f].tolist() for f in fields), strict=True))
+
+
+MANOEUVRE_COLUMNS = ["time", "satellite", "reason", "dv_x_m_s", "dv_y_m_s", "dv_z_m_s"]
+MANOEUVRE_COLUMNS += ["dv_r_m_s", "dv_t_m_s", "dv_n_m_s", "magnitude_m_s"]
+
+
+def manoeuvre_csv(rows: list[dict[str, Any]]) -> str:
+    """The burns of ``/manoeuvres`` as CSV: one row each, Δv in MOON_ICRF then radial,
+    along-track, cross-track, m/s."""
+    return csv_text(
+        MANOEUVRE_COLUMNS,
+        ([r["time"], r["satellite"], r["reason"], *_vectors(r), r["magnitude_m_s"]] for r in rows),
+    )
+
+
+def _vectors(row: dict[str, Any]) -> list[float]:
+    return [*row["dv_m_s"], *row["dv_rtn_m_s"]]

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import io
+import zipfile
 
 import pytest
 
@@ -70,6 +71,10 @@ def test_flown_manoeuvres_are_listed_and_set_against_the_unmanoeuvred(client, se
     plain_keys = propagation_keys(unmanoeuvred(spec))
     assert store.results.cached_keys(plain_keys) == set(plain_keys)
     assert not set(plain_keys) & set(propagation_keys(spec))
+    with zipfile.ZipFile(io.BytesIO(client.get(f"{api}/bundle.zip").content)) as bundle:
+        assert bundle.read("manoeuvres.csv").decode() == client.get(
+            f"{api}/manoeuvres?format=csv"
+        ).text.replace("\r\n", "\n")
     page = client.get(f"/ui/scenarios/{flown}").text
     assert "id=station-keeping" in page and f"{api}/manoeuvres?format=csv" in page
     assert "id=station-keeping" not in client.get(f"/ui/scenarios/{estimated}").text

@@ -28,7 +28,7 @@ from service.api.schemas import ManoeuvresPublic, SchedulePublic
 from service.exports.bundle import ZipSink, bundle_files, czml_inputs
 from service.exports.sources import stored_outputs
 from service.exports.spk import write_spk
-from service.exports.tables import csv_text, schedule_rows, schedule_table
+from service.exports.tables import csv_text, manoeuvre_csv, schedule_rows, schedule_table
 from service.problems import ProblemError
 from service.receivers import receiver_of, schedule_of
 
@@ -118,20 +118,7 @@ def get_manoeuvres(
             "submit it with mode flown to fly the manoeuvres",
         )
     if wants_csv(request, format):
-        header = ["time", "satellite", "reason", "dv_x_m_s", "dv_y_m_s", "dv_z_m_s"]
-        header += ["dv_r_m_s", "dv_t_m_s", "dv_n_m_s", "magnitude_m_s"]
-        table = [
-            [
-                r["time"],
-                r["satellite"],
-                r["reason"],
-                *r["dv_m_s"],
-                *r["dv_rtn_m_s"],
-                r["magnitude_m_s"],
-            ]
-            for r in rows
-        ]
-        return Response(csv_text(header, table), media_type=CSV)
+        return Response(manoeuvre_csv(rows), media_type=CSV)
     by_satellite: dict[str, float] = {}
     for r in rows:
         key = str(r["satellite"])
