@@ -7,7 +7,7 @@ records are joined into one ephemeris for the analysis.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
@@ -15,7 +15,14 @@ import numpy as np
 
 from workers.astro.propagation import Burn, Ephemeris
 
-__all__ = ["TUNING_FIELDS", "SatelliteRecord", "ephemeris_from_rows", "records_of", "rows_of"]
+__all__ = [
+    "TUNING_FIELDS",
+    "SatelliteRecord",
+    "ephemeris_from_rows",
+    "joined_ephemeris",
+    "records_of",
+    "rows_of",
+]
 
 # What a tuned deployment reports per satellite (``Ephemeris`` fields, record ``meta`` keys).
 TUNING_FIELDS = ("adjustment_m", "rate_mismatch_rad_s", "mean_a_residual_m")
@@ -90,11 +97,26 @@ def ephemeris_from_rows(t_tdb_s: np.ndarray, rows: Sequence[_RecordLike]) -> Eph
     """One Ephemeris from per-satellite records (anything with states, impact_index, meta);
     a tuning field is kept when every record has it, the burns when every record has its
     list."""
-    n = rows[0].states.shape[0]
-    r_km, v_km_s = np.empty((len(rows), n, 3)), np.empty((len(rows), n, 3))
-    for j, row in enumerate(rows):  # no (K, N, 6) stack: the analysis wants contiguous r, v
-        r_km[j], v_km_s[j] = row.states[:, :3], row.states[:, 3:]
-    metas = [r.meta or {} for r in rows]
+    return joined_ephemeris(t_tdb_s, len(rows), rows.__getitem__)
+
+
+def joined_ephemeris(
+    t_tdb_s: np.ndarray, count: int, row: Callable[[int], _RecordLike]
+) -> Ephemeris:
+    """:func:`ephemeris_from_rows` of ``row(0)`` … ``row(count − 1)``, each fetched once and
+    copied into the joined arrays before the next: a caller that reads them one by one (from
+    the database) holds one satellite's states besides the result, not them all twice."""
+    r_km = v_km_s = np.empty((0, 0, 3))
+    metas: list[dict[str, Any]] = []
+    impacts = np.empty(count, dtype=np.int64)
+    for j in range(count):
+        record = row(j)
+        if j == 0:  # no (K, N, 6) stack: the analysis wants contiguous r, v
+            n = record.states.shape[0]
+            r_km, v_km_s = np.empty((count, n, 3)), np.empty((count, n, 3))
+        r_km[j], v_km_s[j] = record.states[:, :3], record.states[:, 3:]
+        metas.append(record.meta or {})
+        impacts[j] = record.impact_index
     tuned = {
         f: np.array([m[f] for m in metas]) for f in TUNING_FIELDS if all(f in m for m in metas)
     }
@@ -110,11 +132,4 @@ def ephemeris_from_rows(t_tdb_s: np.ndarray, rows: Sequence[_RecordLike]) -> Eph
                 key=lambda b: (b.sample, b.satellite),
             )
         )
-    return Ephemeris(
-        t_tdb_s,
-        r_km,
-        v_km_s,
-        np.array([r.impact_index for r in rows], dtype=np.int64),
-        burns=burns,
-        **tuned,
-    )
+    return Ephemeris(t_tdb_s, r_km, v_km_s, impacts, burns=burns, **tuned)

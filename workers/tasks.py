@@ -43,7 +43,7 @@ from workers.analysis import Geometry, analyse, analyse_geometry, geometry_key
 from workers.astro.propagation import Ephemeris, PropagationCancelled
 from workers.keeping_report import report_flown, unmanoeuvred_summary
 from workers.pipeline import ProgressCallback, propagate_batch
-from workers.records import ephemeris_from_rows, records_of
+from workers.records import joined_ephemeris, records_of
 from workers.satellites import SOFTWARE_VERSION, propagation_keys, unmanoeuvred
 from workers.spec_adapters import grid_of
 from workers.task_protocol import EVENT_TOPIC, cancel_event_name
@@ -244,19 +244,27 @@ def _ephemeris_for(
     store: Store, keys: list[str], t_tdb_s: np.ndarray, keep: bool = True
 ) -> Ephemeris:
     """The scenario's ephemerides as one array: those this worker just propagated from memory,
-    the others from the database. The last set is kept too (unless not ``keep``), since the
-    points of a sweep (and reruns with another link) analyse the same satellites."""
+    the others from the database, one at a time. The last set is kept too (unless not
+    ``keep``), since the points of a sweep (and reruns with another link) analyse the same
+    satellites."""
     wanted = tuple(keys)
     last = _LAST_EPHEMERIS.get(wanted)  # one lookup: another task thread may clear it
     if last is not None:
         return last
-    stored = {k: _RECENT[k] for k in keys if k in _RECENT}
-    if len(stored) < len(set(keys)):
-        stored.update(store.results.get_ephemerides([k for k in keys if k not in stored]))
-    missing = [k for k in keys if k not in stored]
+    recent = {k: _RECENT[k] for k in keys if k in _RECENT}
+    elsewhere = {k for k in keys if k not in recent}
+    missing = elsewhere - store.results.cached_keys(elsewhere)
     if missing:
         raise RuntimeError(f"{len(missing)} ephemerides missing from the cache (evicted?)")
-    eph = ephemeris_from_rows(t_tdb_s, [stored[k] for k in keys])
+
+    def row(j: int) -> StoredEphemeris:  # read one at a time: one satellite's states held
+        key = keys[j]
+        found = recent.get(key) or store.results.get_ephemerides([key]).get(key)
+        if found is None:
+            raise RuntimeError(f"the ephemeris of satellite {j + 1} was evicted meanwhile")
+        return found
+
+    eph = joined_ephemeris(t_tdb_s, len(keys), row)
     if keep:
         _LAST_EPHEMERIS.clear()
         _LAST_EPHEMERIS[wanted] = eph
