@@ -3303,6 +3303,16 @@ components:
           exclusiveMinimum: 0.0
           title: Phase Tolerance Deg
           default: 5.0
+        phase_reference:
+          type: string
+          enum:
+          - plane
+          - constellation
+          title: Phase Reference
+          description: 'flown: a satellite''s slot advances with the mean of its plane''s satellites,
+            or of every satellite (which holds the planes'' relative phasing too; the whole constellation
+            then flies in one task)'
+          default: plane
         min_altitude_km:
           type: number
           maximum: 5000.0

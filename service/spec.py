@@ -300,6 +300,12 @@ class StationKeepingSpec(_Model):
         "first-order Δv of the same satellites unmanoeuvred beside them",
     )
     phase_tolerance_deg: float = Field(5.0, gt=0.0, le=180.0)
+    phase_reference: Literal["plane", "constellation"] = Field(
+        "plane",
+        description="flown: a satellite's slot advances with the mean of its plane's "
+        "satellites, or of every satellite (which holds the planes' relative phasing too; "
+        "the whole constellation then flies in one task)",
+    )
     min_altitude_km: float = Field(30.0, ge=0.0, le=5000.0)
     altitude_margin_km: float = Field(
         10.0,

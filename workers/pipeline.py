@@ -21,7 +21,7 @@ from workers.astro.propagation import Controller, Ephemeris, propagate
 from workers.keeping_report import report_flown, unmanoeuvred_summary
 from workers.mission.manoeuvres import StationKeeper
 from workers.records import SatelliteRecord, ephemeris_from_rows, records_of, rows_of
-from workers.satellites import element_set, propagation_keys, unmanoeuvred
+from workers.satellites import element_set, flight_groups, propagation_keys, unmanoeuvred
 from workers.spec_adapters import (
     field_gm_km3_s2,
     force_model_of,
@@ -151,15 +151,16 @@ def _flown(
     spec: ScenarioSpec, indices: list[int], threads: int, progress: ProgressCallback | None
 ) -> Ephemeris:
     """The satellites at ``indices`` with station keeping flown: the controller judges a
-    phase against the whole plane, so every satellite of their planes flies together and
-    the ones asked for are returned (their burns renumbered in the order of ``indices``)."""
+    phase against its flight group (the plane, or the constellation), so every satellite of
+    their groups flies together and the ones asked for are returned (their burns renumbered
+    in the order of ``indices``)."""
     els = element_set(spec)
-    planes = np.unique(els.plane[indices])
-    together = [int(i) for i in np.flatnonzero(np.isin(els.plane, planes))]
+    group = np.array(flight_groups(spec))
+    together = [int(i) for i in np.flatnonzero(np.isin(group, group[indices]))]
     gm = field_gm_km3_s2(spec)
     sk = spec.station_keeping
     keeper = StationKeeper(
-        els.plane[together],
+        group[together],
         spec.step_s,
         int(spec.samples),
         2.0 * np.pi * float(np.sqrt(np.mean(els.a_km[together]) ** 3 / gm)),

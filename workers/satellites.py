@@ -104,10 +104,13 @@ def unmanoeuvred(spec: ScenarioSpec) -> ScenarioSpec:
 
 
 def flight_groups(spec: ScenarioSpec) -> list[int] | None:
-    """Per satellite, the group it must be propagated with: its plane when station keeping is
-    flown (the controller judges phases against the plane), else None (each on its own)."""
+    """Per satellite, the group it must be propagated with when station keeping is flown:
+    those its phase is judged against (its plane, or every satellite with
+    ``phase_reference`` constellation); None when not flown (each on its own)."""
     if spec.station_keeping.mode != "flown":
         return None
+    if spec.station_keeping.phase_reference == "constellation":
+        return [0] * spec.satellite_count
     return [int(p) for p in element_set(spec).plane]
 
 
@@ -115,13 +118,15 @@ def propagation_keys(spec: ScenarioSpec) -> list[str]:
     """SHA-256 of everything that determines each satellite's ephemeris: its elements and
     frame, the epoch and grid, the force model and integrator, the software and data (for
     uploaded OEM satellites: their records and the grid). With station keeping flown a
-    satellite's manoeuvres depend on its plane too: its key hashes its own unmanoeuvred key,
-    the station-keeping settings and its plane's unmanoeuvred keys."""
+    satellite's manoeuvres depend on its flight group too (:func:`flight_groups`): its key
+    hashes its own unmanoeuvred key, the station-keeping settings and its group's
+    unmanoeuvred keys."""
     if spec.satellites.oem is not None:
         return _oem_keys(spec)
-    if spec.station_keeping.mode == "flown":
+    groups = flight_groups(spec)
+    if groups is not None:
         plain = _element_keys(spec)
-        plane = element_set(spec).plane
+        plane = np.array(groups)
         keeping = json.dumps(spec.station_keeping.model_dump(mode="json"), sort_keys=True)
         return [
             hashlib.sha256(

@@ -88,3 +88,14 @@ def test_flown_keys_cover_the_plane_and_the_station_keeping_settings():
         station_keeping={"mode": "flown"},
     )
     assert [k for k in range(8) if turned[k] != flown[k]] == [1, 5]
+
+
+def test_flown_against_the_constellation_every_key_covers_every_satellite():
+    eight = {"count": 8, "ta_step_deg": 45.0}
+    keeping = {"mode": "flown", "phase_reference": "constellation"}
+    flown = _keys(satellites={"constellation": eight}, station_keeping=keeping)
+    turned = _keys(
+        satellites={"constellation": {**eight, "raan_deg": [0.0, 95.0, 225.0, 315.0]}},
+        station_keeping=keeping,
+    )
+    assert not set(turned) & set(flown)

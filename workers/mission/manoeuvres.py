@@ -13,12 +13,13 @@ v(r; 2a) = √(GM (2/r − 2/2a)) (vis-viva), r_a and r_p the largest and least 
 last orbit and the apoapsis the sample of largest radius, one period on. To first order in e
 each is (n/4)(r_p' − r_p) (a raise of 4Δv/n), in all (n/2)(r_p' − r_p).
 
-Phase. φ_k(t) = Δu_k(t) − mean_j Δu_j(t), over the satellites j of its plane still flying,
-Δu = u(t) − u(0) unwrapped, is the satellite's departure from its slot. A least-squares line
-φ ≈ φ̄ + φ̇ (t − t̄) is fitted over the last ``RATE_ORBITS`` orbits, all after its last burn.
-When φ averaged over the last orbit is beyond ±X and φ̇ carries it further out, the rate of u
-is changed by Δů = ů* − φ̇, the target ů* = −φ / T bringing it back to its slot by the end of
-the window (T the time left, at least the fit's span). That is the first-order model of
+Phase. φ_k(t) = Δu_k(t) − mean_j Δu_j(t), over the satellites j of its group still flying
+(its plane, or every satellite), Δu = u(t) − u(0) unwrapped, is the satellite's departure from
+its slot. A least-squares line φ ≈ φ̄ + φ̇ (t − t̄) is fitted over the last ``RATE_ORBITS``
+orbits, all after its last burn. When φ averaged over the last orbit is beyond ±X and φ̇
+carries it further out, the rate of u is changed by Δů = ů* − φ̇, the target ů* = −φ / T
+bringing it back to its slot by the end of the window (T the time left, at least the fit's
+span). That is the first-order model of
 :mod:`workers.mission.station_keeping`: δn = −(3/2)(n/a) δa, so δa = −(2/3)(a/n) Δů, flown as
 two tangential burns of (n/4) δa each half an orbit apart (a changes, e does not), in all
 (a/3)|Δů|.
@@ -56,7 +57,8 @@ class _Planned:
 
 @dataclass
 class StationKeeper:
-    """The controller for the satellites of whole planes: ``plane`` (n,) per satellite,
+    """The controller for the satellites of whole groups (planes, or the constellation):
+    ``plane`` (n,) the group of each satellite, whose mean advance its slot follows,
     ``step_s`` and ``samples`` of the grid, ``period_s`` the nominal period, ``gm_km3_s2``,
     the phase tolerance X (deg), the least altitude Y and the margin H of a raise (km)."""
 

@@ -94,3 +94,19 @@ def test_a_low_periapsis_is_raised_to_the_margin_keeping_a():
     assert after.a_km == pytest.approx(A_KM, abs=0.1)
     assert after.a_km * (1 - after.e) - R_MOON_MEAN_KM == pytest.approx(40.0, abs=0.5)
     assert np.linalg.norm(eph.r_km[0, second.sample :], axis=1).min() > R_MOON_MEAN_KM + 39.0
+
+
+def test_planes_drifting_apart_are_held_only_against_the_constellation():
+    # two planes of two, 0.5 km apart in a: each plane's satellites keep their spacing, the
+    # planes drift ±δn/2 against the constellation's mean
+    grid = SampleGrid(EPOCH, 60.0, 10 * 1440 + 1)
+    states = _states([(A_KM + 0.25, 0.0, 0.0), (A_KM + 0.25, 0.0, 180.0)])
+    lower = _states([(A_KM - 0.25, 0.0, 90.0), (A_KM - 0.25, 0.0, 270.0)])
+    lower[:, :3] = lower[:, [1, 0, 2]]  # the second plane: the orbit turned 90° about z
+    lower[:, 3:] = lower[:, [4, 3, 5]]
+    both = np.vstack([states, lower])
+    by_plane = propagate(both, grid, TWO_BODY, controller=_keeper([0, 0, 1, 1], grid.samples))
+    assert by_plane.burns == ()
+    held = propagate(both, grid, TWO_BODY, controller=_keeper([0, 0, 0, 0], grid.samples))
+    assert {b.satellite for b in held.burns} == {0, 1, 2, 3}
+    assert {b.reason for b in held.burns} == {PHASE}
