@@ -8,6 +8,7 @@ with and without the manoeuvres, and the flown Δv against the first-order estim
 satellites that survive the year unmanoeuvred, in all and per reason.
 
     .venv/bin/python benchmarks/station_keeping.py [--days 366] [--degree 50]
+        [--preset drift-free-40-quad] [--reference plane|constellation]
 """
 
 from __future__ import annotations
@@ -30,12 +31,13 @@ def main() -> None:
     parser.add_argument("--days", type=float, default=366.0)
     parser.add_argument("--degree", type=int, default=50)
     parser.add_argument("--preset", default="drift-free-40-quad")
+    parser.add_argument("--reference", choices=("plane", "constellation"), default="plane")
     args = parser.parse_args()
     overrides = {
         "samples": None,
         "duration_s": args.days * 86400.0,
         "force_model": {"gravity": {"degree": args.degree, "order": args.degree}},
-        "station_keeping": {"mode": "flown"},
+        "station_keeping": {"mode": "flown", "phase_reference": args.reference},
     }
     spec = resolve_body({"preset": args.preset, "overrides": overrides})
     t0 = time.perf_counter()
@@ -47,7 +49,8 @@ def main() -> None:
     per_year = [x for x in keeping.delta_v_m_s_per_year if x is not None]
     reasons = Counter(m["reason"] for m in result.manoeuvres or [])
     print(f"{args.preset}, {spec.satellite_count} satellites × {spec.samples} samples "
-          f"({args.days:g} d at {spec.step_s:g} s), degree {args.degree}")  # fmt: skip
+          f"({args.days:g} d at {spec.step_s:g} s), degree {args.degree}, phase held "
+          f"against the {args.reference}")  # fmt: skip
     print("| measure | value |")
     print("|---|---|")
     rows = [
