@@ -16,10 +16,11 @@ each is (n/4)(r_p' − r_p) (a raise of 4Δv/n), in all (n/2)(r_p' − r_p).
 Phase. φ_k(t) = Δu_k(t) − mean_j Δu_j(t), over the satellites j of its group still flying
 (its plane, or every satellite), Δu = u(t) − u(0) unwrapped, is the satellite's departure from
 its slot. A least-squares line φ ≈ φ̄ + φ̇ (t − t̄) is fitted over the last ``RATE_ORBITS``
-orbits, all after its last burn. When φ averaged over the last orbit is beyond ±X and φ̇
-carries it further out, the rate of u is changed by Δů = ů* − φ̇, the target ů* = −φ / T
-bringing it back to its slot by the end of the window (T the time left, at least the fit's
-span). That is the first-order model of
+orbits, all after its last burn. When φ averaged over the last orbit is beyond ±X and φ̇ does
+not bring it back at least half as fast as the target ů* = −φ / T (T = ``RETURN_DAYS``, or
+the time left if less, but at least the fit's span), the rate of u is changed by
+Δů = ů* − φ̇. Nulling φ̇ alone would leave it at the edge, and each later push outwards would
+ratchet it further. That is the first-order model of
 :mod:`workers.mission.station_keeping`: δn = −(3/2)(n/a) δa, so δa = −(2/3)(a/n) Δů, flown as
 two tangential burns of (n/4) δa each half an orbit apart (a changes, e does not), in all
 (a/3)|Δů|.
@@ -39,12 +40,13 @@ from workers.astro.constants import R_MOON_MEAN_KM
 from workers.astro.propagation import Burn
 from workers.mission.formation import argument_of_latitude_rad
 
-__all__ = ["ALTITUDE", "PHASE", "RATE_ORBITS", "REASONS", "StationKeeper"]
+__all__ = ["ALTITUDE", "PHASE", "RATE_ORBITS", "REASONS", "RETURN_DAYS", "StationKeeper"]
 
 PHASE = "phase"
 ALTITUDE = "altitude"
 REASONS = (PHASE, ALTITUDE)  # in the order station_keeping.delta_v_m_s gives its parts
 RATE_ORBITS = 12  # orbits of data after a burn before the phase rate is judged (≈ 1 day)
+RETURN_DAYS = 30.0  # a satellite beyond its band is sent back to its slot over this long
 
 
 @dataclass
@@ -166,8 +168,8 @@ class StationKeeper:
         return float(np.sqrt(self.gm_km3_s2 * (2.0 / r - 2.0 / major_km)))
 
     def _phase(self, k: int, sample: int, r: np.ndarray, alive: np.ndarray) -> list[_Planned]:
-        """The rate-changing pair when the satellite is beyond ±X of its slot and drifting
-        further out (judged on ``RATE_ORBITS`` orbits after its last burn)."""
+        """The rate-changing pair when the satellite is beyond ±X of its slot and not on its
+        way back (judged on ``RATE_ORBITS`` orbits after its last burn)."""
         orbit, span = self.check_every, RATE_ORBITS * self.check_every
         if sample - self.last_burn[k] < span:
             return []
@@ -180,10 +182,11 @@ class StationKeeper:
         t = np.arange(phi.size) * self.step_s
         t -= t.mean()
         rate = float(t @ (phi - phi.mean()) / (t @ t))  # least-squares slope, rad/s
-        if rate * now <= 0.0:
+        left = (self.samples - 1 - sample) * self.step_s
+        target = -now / max(min(left, RETURN_DAYS * 86400.0), span * self.step_s)
+        if rate / target >= 0.5:  # already on its way back
             return []
         _, a, n, half = self._orbit(sample, r)
-        left = max((self.samples - 1 - sample) * self.step_s, span * self.step_s)
-        d_rate = -now / left - rate
+        d_rate = target - rate
         dv = n / 4.0 * (-2.0 / 3.0 * a / n * d_rate)
         return [_Planned(sample, k, dv, PHASE), _Planned(sample + half, k, dv, PHASE)]
