@@ -15,9 +15,9 @@ each is (n/4)(r_p' − r_p) (a raise of 4Δv/n), in all (n/2)(r_p' − r_p).
 
 Phase. φ_k(t) = Δu_k(t) − mean_j Δu_j(t), over the satellites j of its group still flying
 (its plane, or every satellite), Δu = u(t) − u(0) unwrapped, is the satellite's departure from
-its slot. A least-squares line φ ≈ φ̄ + φ̇ (t − t̄) is fitted over the last ``RATE_ORBITS``
-orbits, all after its last burn. When φ averaged over the last orbit is beyond ±X and φ̇ does
-not bring it back at least half as fast as the target ů* = −φ / T (T = ``RETURN_DAYS``, or
+its slot. A least-squares line φ ≈ φ̄ + φ̇ (t − t̄) is fitted over the last ``RATE_DAYS``
+days, all after its last burn. When the line's value now is beyond ±X and φ̇ does not bring
+it back at least half as fast as the target ů* = −φ / T (T = ``RETURN_DAYS``, or
 the time left if less, but at least the fit's span), the rate of u is changed by
 Δů = ů* − φ̇. Nulling φ̇ alone would leave it at the edge, and each later push outwards would
 ratchet it further. That is the first-order model of
@@ -40,12 +40,16 @@ from workers.astro.constants import R_MOON_MEAN_KM
 from workers.astro.propagation import Burn
 from workers.mission.formation import argument_of_latitude_rad
 
-__all__ = ["ALTITUDE", "PHASE", "RATE_ORBITS", "REASONS", "RETURN_DAYS", "StationKeeper"]
+__all__ = ["ALTITUDE", "PHASE", "RATE_DAYS", "REASONS", "RETURN_DAYS", "StationKeeper"]
 
 PHASE = "phase"
 ALTITUDE = "altitude"
 REASONS = (PHASE, ALTITUDE)  # in the order station_keeping.delta_v_m_s gives its parts
-RATE_ORBITS = 12  # orbits of data after a burn before the phase rate is judged (≈ 1 day)
+# Days of data after a burn over which the phase trend is fitted: half a month, since the
+# Earth and the Moon's own field (in its rotating frame) drive the phase at periods up to
+# about 14 days (±2° in a year of the 40-satellite layout), which a shorter fit would take
+# for a drift.
+RATE_DAYS = 14.0
 RETURN_DAYS = 30.0  # a satellite beyond its band is sent back to its slot over this long
 
 
@@ -168,20 +172,20 @@ class StationKeeper:
         return float(np.sqrt(self.gm_km3_s2 * (2.0 / r - 2.0 / major_km)))
 
     def _phase(self, k: int, sample: int, r: np.ndarray, alive: np.ndarray) -> list[_Planned]:
-        """The rate-changing pair when the satellite is beyond ±X of its slot and not on its
-        way back (judged on ``RATE_ORBITS`` orbits after its last burn)."""
-        orbit, span = self.check_every, RATE_ORBITS * self.check_every
+        """The rate-changing pair when the satellite's phase trend is beyond ±X of its slot
+        and not on its way back (fitted over ``RATE_DAYS`` after its last burn)."""
+        span = round(RATE_DAYS * 86400.0 / self.step_s)
         if sample - self.last_burn[k] < span:
             return []
         window = slice(sample - span, sample + 1)
         mates = (self.plane == self.plane[k]) & alive
         phi = self.advance[k, window] - self.advance[mates, window].mean(axis=0)
-        now = float(phi[-orbit:].mean())
-        if abs(np.degrees(now)) <= self.phase_tolerance_deg:
-            return []
         t = np.arange(phi.size) * self.step_s
         t -= t.mean()
         rate = float(t @ (phi - phi.mean()) / (t @ t))  # least-squares slope, rad/s
+        now = float(phi.mean() + rate * t[-1])  # the trend's value at this sample
+        if abs(np.degrees(now)) <= self.phase_tolerance_deg:
+            return []
         left = (self.samples - 1 - sample) * self.step_s
         target = -now / max(min(left, RETURN_DAYS * 86400.0), span * self.step_s)
         if rate / target >= 0.5:  # already on its way back

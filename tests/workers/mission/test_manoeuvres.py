@@ -11,7 +11,7 @@ from workers.astro.forces.model import ForceModel
 from workers.astro.gravity_field import load_field
 from workers.astro.propagation import propagate
 from workers.astro.time import SampleGrid, parse_utc
-from workers.mission.manoeuvres import ALTITUDE, PHASE, StationKeeper
+from workers.mission.manoeuvres import ALTITUDE, PHASE, RETURN_DAYS, StationKeeper
 
 GM = load_field("GRGM1200A", 0).gm_km3_s2
 EPOCH = parse_utc("2025-01-01T00:00:00Z")
@@ -46,33 +46,37 @@ def test_a_two_body_formation_flies_no_manoeuvre():
 
 
 def test_a_rate_bias_is_corrected_once_at_its_first_order_cost():
-    # Two satellites of one plane 0.5 km apart in a: each is ±δn/2 from the plane mean,
-    # δn = (3/2)(n/a)·0.5 km, and leaves ±1° after ≈ 1.6 days. The first-order model nulls
-    # each one's rate, (a/3)·δn/2 per satellite, plus the rate that takes it back to its slot
-    # by the end of the window.
-    days = 30
+    # Two satellites of one plane 50 m apart in a: each is ±δn/2 from the plane mean,
+    # δn = (3/2)(n/a)·0.05 km, and leaves ±1.5° after ≈ 17 days (the trend is judged on
+    # 14 days). The first-order model nulls each one's rate, (a/3)·δn/2 per satellite, and
+    # adds the rate that takes it back to its slot in 30 days.
+    days, tolerance = 60, 1.5
     grid = SampleGrid(EPOCH, 60.0, days * 1440 + 1)
-    states = _states([(A_KM + 0.25, 0.0, 0.0), (A_KM - 0.25, 0.0, 180.0)])
-    eph = propagate(states, grid, TWO_BODY, controller=_keeper([0, 0], grid.samples))
+    states = _states([(A_KM + 0.025, 0.0, 0.0), (A_KM - 0.025, 0.0, 180.0)])
+    keeper = _keeper([0, 0], grid.samples, tolerance_deg=tolerance)
+    eph = propagate(states, grid, TWO_BODY, controller=keeper)
     n = np.sqrt(GM / A_KM**3)
-    bias = 1.5 * n / A_KM * 0.5
+    bias = 1.5 * n / A_KM * 0.05
     assert [b.reason for b in eph.burns] == [PHASE] * 4  # one pair each
     for k in (0, 1):
         pair = [b for b in eph.burns if b.satellite == k]
         dv = sum(np.linalg.norm(b.dv_km_s) for b in pair)
         crossed_s = pair[0].sample * 60.0
-        back = np.radians(1.0) / (days * 86400.0 - crossed_s)  # the return rate, about
+        back = bias / 2 * crossed_s / (RETURN_DAYS * 86400.0)  # φ then, over 30 days
         assert dv == pytest.approx(A_KM / 3.0 * (bias / 2 + back), rel=0.05)
+        assert np.degrees(bias / 2 * crossed_s) == pytest.approx(tolerance, abs=0.05)
         assert pair[1].sample - pair[0].sample == round(PERIOD_S / 2 / 60.0)
         # the lower (faster) satellite climbs to slow down: prograde; the higher descends
         along = np.array(pair[0].dv_km_s) @ eph.v_km_s[k, pair[0].sample]
         assert (along > 0) == (k == 1)
-    # afterwards both keep their slots: a is equal again to within the return rate
+    # afterwards each drifts back through its slot at the return rate ±ů, a apart by
+    # (2/3)(a/n)·2ů instead of the 50 m of the bias
     a_end = [elements_from_cartesian(eph.r_km[k, -1], eph.v_km_s[k, -1], GM).a_km for k in (0, 1)]
-    assert abs(a_end[0] - a_end[1]) < 0.05
+    back = np.radians(tolerance) / (RETURN_DAYS * 86400.0)
+    assert a_end[1] - a_end[0] == pytest.approx(2.0 / 3.0 * A_KM / n * 2 * back, rel=0.1)
     u = np.unwrap(np.arctan2(eph.r_km[:, :, 2], eph.r_km[:, :, 0]), axis=1)
     phi = np.degrees((u[0] - u[0, 0]) - (u[1] - u[1, 0])) / 2
-    assert np.abs(phi).max() < 1.2
+    assert np.abs(phi).max() < tolerance + 0.1
 
 
 def test_a_low_periapsis_is_raised_to_the_margin_keeping_a():
@@ -99,7 +103,7 @@ def test_a_low_periapsis_is_raised_to_the_margin_keeping_a():
 def test_planes_drifting_apart_are_held_only_against_the_constellation():
     # two planes of two, 0.5 km apart in a: each plane's satellites keep their spacing, the
     # planes drift ±δn/2 against the constellation's mean
-    grid = SampleGrid(EPOCH, 60.0, 10 * 1440 + 1)
+    grid = SampleGrid(EPOCH, 60.0, 20 * 1440 + 1)
     states = _states([(A_KM + 0.25, 0.0, 0.0), (A_KM + 0.25, 0.0, 180.0)])
     lower = _states([(A_KM - 0.25, 0.0, 90.0), (A_KM - 0.25, 0.0, 270.0)])
     lower[:, :3] = lower[:, [1, 0, 2]]  # the second plane: the orbit turned 90° about z
