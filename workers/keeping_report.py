@@ -14,6 +14,7 @@ from service.spec import ScenarioSpec
 from service.summary import UnmanoeuvredPublic
 from workers.analysis import AnalysisResult, analyse_geometry, receiver_specs
 from workers.astro.propagation import Ephemeris
+from workers.satellites import unmanoeuvred
 
 __all__ = ["manoeuvre_rows", "report_flown", "unmanoeuvred_summary"]
 
@@ -49,9 +50,7 @@ def manoeuvre_rows(spec: ScenarioSpec, eph: Ephemeris) -> list[dict[str, Any]]:
 def unmanoeuvred_summary(spec: ScenarioSpec, eph: Ephemeris) -> UnmanoeuvredPublic:
     """Access (of the primary receiver), the first-order station-keeping estimate and the
     formation of ``spec``'s satellites propagated without manoeuvres (``eph``)."""
-    estimate = spec.model_copy(
-        update={"station_keeping": spec.station_keeping.model_copy(update={"mode": "estimate"})}
-    )
+    estimate = unmanoeuvred(spec)
     primary = receiver_specs(estimate)[0] if estimate.receivers else estimate
     geometry = analyse_geometry(primary, eph)
     formation = geometry.formation
